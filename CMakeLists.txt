@@ -12,6 +12,7 @@ endif()
 option(ARMTRACK_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(ARMTRACK_BUILD_TESTS "Build the tests" ON)
 option(ARMTRACK_BUILD_BENCH "Build the benchmarks" ON)
+option(ARMTRACK_BUILD_EXAMPLES "Build the example programs (examples/)" ON)
 
 # One place for the warning set; every armtrack target links this interface target.
 add_library(armtrack_warnings INTERFACE)
@@ -34,8 +35,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 
-# Where the read-only reference data lives (../shared/data relative to the project root).
-set(ARMTRACK_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Reference data folder")
+# Larger reference data for benchmarks (all BROAD trials), fetched by scripts/fetch-data; optional.
+# The default tests read only tests/data/, which is part of the repository.
+set(ARMTRACK_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH "Fetched reference data (scripts/fetch-data)")
 
 # armtrack_module(NAME DEPS...) — one static library per folder of src/armtrack, sources globbed.
 function(armtrack_module name)
@@ -53,6 +55,9 @@ function(armtrack_module name)
 endfunction()
 
 add_subdirectory(src/armtrack)
+if(ARMTRACK_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
 
 if(ARMTRACK_BUILD_TESTS)
   enable_testing()

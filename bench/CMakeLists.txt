@@ -7,5 +7,6 @@ foreach(_src ${_benches})
   target_link_libraries(${_name} PRIVATE armtrack::live armtrack::arm armtrack::fusion
     armtrack::calib armtrack::noise armtrack::io armtrack::sim armtrack::firmware
     armtrack::protocol armtrack::core benchmark::benchmark armtrack_warnings)
-  target_compile_definitions(${_name} PRIVATE ARMTRACK_SHARED_DATA="${ARMTRACK_SHARED_DATA}")
+  target_compile_definitions(${_name} PRIVATE ARMTRACK_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+    ARMTRACK_DATA_DIR="${ARMTRACK_DATA_DIR}")
 endforeach()

@@ -1,8 +1,8 @@
 // Speed of the online orientation filters (6-D and 9-D updates per second, one core) and of the
-// offline smoother. Input: a recorded BROAD trial if present, else a synthetic motion.
+// offline smoother. Input: a recorded BROAD trial (fetched, else the one in tests/data).
 #include <benchmark/benchmark.h>
 
-#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "armtrack/fusion/batch.hpp"
@@ -11,28 +11,21 @@
 
 namespace {
 
-using armtrack::Vec3;
-
 const armtrack::fusion::ImuSeries& data() {
   static const armtrack::fusion::ImuSeries s = [] {
-    const std::filesystem::path p = std::filesystem::path(ARMTRACK_SHARED_DATA) / "broad" /
-                                    "07_undisturbed_fast_rotation_B.hdf5";
+    // The fast-rotation trial when scripts/fetch-data has fetched it, else the repository's
+    // slow-rotation trial (tests/data): real data either way.
+    std::filesystem::path p = std::filesystem::path(ARMTRACK_DATA_DIR) / "broad" /
+                              "07_undisturbed_fast_rotation_B.hdf5";
+    if (!std::filesystem::exists(p))
+      p = std::filesystem::path(ARMTRACK_TEST_DATA) / "broad" / "02_undisturbed_slow_rotation_B.hdf5";
+    std::fprintf(stderr, "bench_fusion: input %s\n", p.c_str());
+    const auto t = armtrack::io::read_broad_hdf5(p);
     armtrack::fusion::ImuSeries out;
-    if (std::filesystem::exists(p)) {
-      const auto t = armtrack::io::read_broad_hdf5(p);
-      out.rate_hz = t.rate_hz;
-      out.gyr = t.gyr;
-      out.acc = t.acc;
-      out.mag = t.mag;
-    } else {
-      out.rate_hz = 285.714;
-      for (int i = 0; i < 40000; ++i) {
-        const double t = i / out.rate_hz;
-        out.gyr.emplace_back(std::sin(t), std::cos(0.7 * t), 0.3);
-        out.acc.emplace_back(0.1 * std::sin(t), 0.2, 9.8);
-        out.mag.emplace_back(20.0, 5.0, -40.0);
-      }
-    }
+    out.rate_hz = t.rate_hz;
+    out.gyr = t.gyr;
+    out.acc = t.acc;
+    out.mag = t.mag;
     return out;
   }();
   return s;

@@ -1,10 +1,11 @@
 include(GoogleTest)
 
-# Shared test helpers: paths of the reference data and of the built armtrack executable.
+# Shared test helpers: paths of the reference data (tests/data) and of the built armtrack executable.
 add_library(armtrack_testing INTERFACE)
 target_include_directories(armtrack_testing INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(armtrack_testing INTERFACE
-  ARMTRACK_SHARED_DATA="${ARMTRACK_SHARED_DATA}"
+  ARMTRACK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  ARMTRACK_DATA_DIR="${ARMTRACK_DATA_DIR}"
   ARMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARMTRACK_EXE="$<TARGET_FILE:armtrack>")
 
@@ -41,6 +42,13 @@ foreach(_t test_integration)
     add_dependencies(${_t} armtrack)
   endif()
 endforeach()
+# The example programs, run on simulated data and against a live demo.
+if(TARGET example_orient_csv)
+  add_test(NAME Examples.RunOnSimulatedData
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/examples/run_examples.sh" "$<TARGET_FILE:armtrack>"
+      "${CMAKE_BINARY_DIR}/examples")
+  set_tests_properties(Examples.RunOnSimulatedData PROPERTIES LABELS integration TIMEOUT 300)
+endif()
 # Browser tests drive Debian's chromium with playwright-core; see tests/browser/README.md.
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt")
   add_subdirectory(browser)

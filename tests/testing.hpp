@@ -11,8 +11,11 @@
 
 namespace armtrack::testing {
 
-/// ../shared/data of the project (read-only reference data).
-inline std::filesystem::path shared_data() { return ARMTRACK_SHARED_DATA; }
+/// tests/data: the small reference files that are part of the repository (tests/data/README.md).
+inline std::filesystem::path test_data() { return ARMTRACK_TEST_DATA; }
+/// Larger reference data fetched by scripts/fetch-data (may be absent; tests that need it skip
+/// with a message naming the script).
+inline std::filesystem::path fetched_data() { return ARMTRACK_DATA_DIR; }
 inline std::filesystem::path source_dir() { return ARMTRACK_SOURCE_DIR; }
 /// The built `armtrack` executable.
 inline std::filesystem::path armtrack_exe() { return ARMTRACK_EXE; }

@@ -8,5 +8,5 @@ foreach(_t ${_browser_tests})
   add_test(NAME browser.${_name} COMMAND ${NODE_EXECUTABLE} ${_t}
            WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   set_tests_properties(browser.${_name} PROPERTIES LABELS browser TIMEOUT 300
-    ENVIRONMENT "ARMTRACK_EXE=$<TARGET_FILE:armtrack>;ARMTRACK_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts;ARMTRACK_SHARED_DATA=${ARMTRACK_SHARED_DATA};NODE_PATH=${PROJECT_SOURCE_DIR}/node_modules")
+    ENVIRONMENT "ARMTRACK_EXE=$<TARGET_FILE:armtrack>;ARMTRACK_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts;NODE_PATH=${PROJECT_SOURCE_DIR}/node_modules")
 endforeach()

@@ -18,11 +18,11 @@ namespace {
 using units::rad_to_deg;
 
 std::filesystem::path trial_path() {
-  return testing::shared_data() / "broad" / "02_undisturbed_slow_rotation_B.hdf5";
+  return testing::test_data() / "broad" / "02_undisturbed_slow_rotation_B.hdf5";
 }
 
 TEST(Broad, ReadsTrial) {
-  if (!std::filesystem::exists(trial_path())) GTEST_SKIP() << "no shared BROAD data";
+  ASSERT_TRUE(std::filesystem::exists(trial_path())) << trial_path();
   const auto t = io::read_broad_hdf5(trial_path());
   EXPECT_NEAR(t.rate_hz, 285.714, 0.01);
   ASSERT_GT(t.size(), 10000u);
@@ -35,7 +35,7 @@ TEST(Broad, ReadsTrial) {
 }
 
 TEST(Broad, AccuracyBeatsThresholdsOnOneTrial) {
-  if (!std::filesystem::exists(trial_path())) GTEST_SKIP() << "no shared BROAD data";
+  ASSERT_TRUE(std::filesystem::exists(trial_path())) << trial_path();
   const auto t = io::read_broad_hdf5(trial_path());
   const ImuSeries s{t.rate_hz, t.gyr, t.acc, t.mag, {}};
   auto rmse = [&](const std::string& name, bool nine) {

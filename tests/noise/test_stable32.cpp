@@ -1,4 +1,4 @@
-// Exactness against Stable32 1.60 on PHASE.DAT (the reference runs in ../shared/data/allan).
+// Exactness against Stable32 1.60 on PHASE.DAT (the reference runs in tests/data/allan).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -49,7 +49,7 @@ std::vector<RefRow> read_reference(const std::string& path) {
 class PhaseDat : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PhaseDat, MatchesStable32Octave) {
-  const std::string dir = std::string(ARMTRACK_SHARED_DATA) + "/allan/";
+  const std::string dir = (armtrack::testing::test_data() / "allan").string() + "/";
   const std::vector<double> x = read_numbers(dir + "PHASE.DAT");
   ASSERT_EQ(x.size(), 1001u);
   const std::string name = GetParam();
