@@ -1,4 +1,4 @@
-# Dependencies point downwards only (see ../shared/design.md, "Layout").
+# Dependencies point downwards only (see docs/design.md, "Layout").
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(firmware)
