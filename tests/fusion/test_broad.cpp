@@ -4,6 +4,8 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <filesystem>
+#include <vector>
 
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/units.hpp"
@@ -55,6 +57,33 @@ TEST(Broad, AccuracyBeatsThresholdsOnOneTrial) {
   EXPECT_LT(rmse("armtrack-offline", true), 0.65);
   // The gyro-only thesis baseline drifts.
   EXPECT_GT(rmse("baseline", false), 2.0);
+}
+
+// The seven trials of the orientation benchmark (bench/README.md), when scripts/fetch-data has
+// fetched them: the means stay below the targets and below our VQF.
+TEST(BroadFetched, MeansOfTheSevenTrialsBeatTargetsAndVqf) {
+  const auto dir = testing::fetched_data() / "broad";
+  std::vector<std::filesystem::path> files;
+  if (std::filesystem::is_directory(dir))
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".hdf5") files.push_back(e.path());
+  if (files.size() < 7)
+    GTEST_SKIP() << "needs the 7 BROAD benchmark trials in " << dir
+                 << ": run scripts/fetch-data (found " << files.size() << ")";
+  double sum[2][2] = {};  // [armtrack, vqf][6-D, 9-D]
+  for (const auto& f : files) {
+    const auto t = io::read_broad_hdf5(f);
+    const ImuSeries s{t.rate_hz, t.gyr, t.acc, t.mag, {}};
+    for (int nine = 0; nine < 2; ++nine) {
+      sum[0][nine] += broad_rmse(estimate("armtrack", s, nine).quat, t.opt_quat, t.movement, !nine).total;
+      sum[1][nine] += broad_rmse(estimate("vqf", s, nine).quat, t.opt_quat, t.movement, !nine).total;
+    }
+  }
+  const double n = static_cast<double>(files.size());
+  EXPECT_LT(rad_to_deg(sum[0][0] / n), 1.52);
+  EXPECT_LT(rad_to_deg(sum[0][1] / n), 1.91);
+  EXPECT_LT(sum[0][0], sum[1][0]);
+  EXPECT_LT(sum[0][1], sum[1][1]);
 }
 
 /// Writes a small BROAD-like file with libhdf5.
