@@ -34,6 +34,7 @@ armtrack_test(noise unit armtrack::noise armtrack::io armtrack::sim)
 armtrack_test(fusion unit armtrack::fusion armtrack::io armtrack::sim)
 armtrack_test(arm unit armtrack::arm armtrack::io armtrack::sim)
 armtrack_test(live unit armtrack::live)
+armtrack_test(train unit armtrack::train)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
 armtrack_test(integration integration armtrack::live)
 foreach(_t test_integration)

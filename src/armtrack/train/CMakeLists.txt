@@ -1,0 +1,1 @@
+armtrack_module(train armtrack::arm armtrack::core nlohmann_json::nlohmann_json)
