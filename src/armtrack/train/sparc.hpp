@@ -1,0 +1,22 @@
+// SPARC movement smoothness (Balasubramanian, Melendez-Calderon, Roby-Brami, Burdet 2015, "On the
+// analysis of movement smoothness", J NeuroEng Rehabil 12:112): the negative arc length of the
+// speed profile's normalised Fourier magnitude spectrum up to an adaptive cut-off. Dimensionless,
+// < 0; more negative = less smooth (more spectral content, e.g. several sub-movements).
+#pragma once
+
+#include <span>
+
+namespace armtrack::train {
+
+struct SparcParams {
+  int pad_level = 4;                  ///< FFT length = 2^(ceil(log2 n) + pad_level)
+  double max_cutoff_hz = 10.0;        ///< f_c: the spectrum is never read above this
+  double amplitude_threshold = 0.05;  ///< adaptive cut-off: last bin ≤ f_c with |V|/V(0) ≥ this
+};
+
+/// SPARC of `speed` (≥ 0, uniformly sampled at `rate_hz`). NaN for fewer than 2 samples or an
+/// all-zero profile. The magnitude spectrum is normalised by its DC value, which for a
+/// non-negative profile is also its maximum (the paper's normalisation).
+double sparc(std::span<const double> speed, double rate_hz, const SparcParams& params = {});
+
+}  // namespace armtrack::train
