@@ -27,6 +27,7 @@ class Patient {
     return p;
   }
   void step() {
+    if (record_) record_->push_back(pose());
     const auto& ev = engine_.update(pose());
     events_.insert(events_.end(), ev.begin(), ev.end());
     ++k_;
@@ -67,6 +68,8 @@ class Patient {
     }
   }
 
+  /// Also appends every pose sent to `out` (nullptr: stop).
+  void record_to(std::vector<arm::ArmPose>* out) { record_ = out; }
   void set_calibration(arm::CalibrationState c) { calibration_ = c; }
   void set_joints(const arm::JointAngles& j) { joints_ = j; }
   const Vec3& hook() const { return hook_; }
@@ -90,6 +93,7 @@ class Patient {
   arm::JointAngles joints_{};
   arm::CalibrationState calibration_ = arm::CalibrationState::kTracking;
   std::vector<TrialEvent> events_;
+  std::vector<arm::ArmPose>* record_ = nullptr;
 };
 
 /// Moves one block from the middle supply spot over the partition, `lift_m` above the table, and
