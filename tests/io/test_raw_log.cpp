@@ -1,6 +1,7 @@
 // The crash-safe raw log and the session files written from it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -147,4 +148,44 @@ TEST(SessionDecoder, WritesCsvAndThesisTextWithALimit) {
             "Sample\tSensor\tStatus\tTempX\tTempY\tTempZ\tAccelX\tAccelY\tAccelZ\tPitch\tRoll\tYaw"
             "\tCable");
   EXPECT_EQ(row, "100\t0\t0\t0\t0\t0\t0\t0\t-397\t0\t0\t0\t3099");
+}
+
+TEST(SessionWriter, TwoImusOneRowPerCounterAndALostFrameLeftEmpty) {
+  armtrack::testing::TempDir dir;
+  const auto paths = io::session_paths(dir / "two");
+  io::SessionConfig c = config();
+  c.imu_count = 2;
+  c.segments = {"upper_arm", "forearm"};
+  io::SessionWriter w(paths, c);
+  const auto add = [&](std::uint32_t counter, std::uint8_t sensor) {
+    protocol::RawFrame f;
+    f.counter = static_cast<std::uint16_t>(counter);
+    f.sensor_id = sensor;
+    ImuSample s;
+    s.counter = counter;
+    s.sensor_id = sensor;
+    s.t = counter * 0.01;
+    s.gyr.setConstant(sensor + 1.0);
+    w.add(s, f);
+  };
+  add(1, 0);
+  add(1, 1);
+  EXPECT_EQ(w.rows(), 1u);  // complete: written at once
+  add(2, 0);                // counter 2 of the forearm is lost
+  add(3, 0);
+  EXPECT_EQ(w.rows(), 2u);
+  add(3, 1);
+  add(4, 1);  // the last counter, upper arm lost, closed by commit()
+  w.commit();
+  const auto csv = io::read_csv(paths.csv);
+  ASSERT_EQ(csv.rows(), 4u);
+  const auto counter = csv.index("counter"), up = csv.index("upper_arm.gx"),
+             fore = csv.index("forearm.gx");
+  EXPECT_DOUBLE_EQ(csv.at(1, counter), 2);
+  EXPECT_DOUBLE_EQ(csv.at(1, up), 1.0);
+  EXPECT_TRUE(std::isnan(csv.at(1, fore)));
+  EXPECT_DOUBLE_EQ(csv.at(2, fore), 2.0);
+  EXPECT_DOUBLE_EQ(csv.at(3, counter), 4);
+  EXPECT_DOUBLE_EQ(csv.at(3, 0), 0.04);  // t of the sample that came
+  EXPECT_TRUE(std::isnan(csv.at(3, up)));
 }

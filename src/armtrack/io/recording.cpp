@@ -73,7 +73,7 @@ std::vector<std::string> csv_columns(const SessionConfig& c) {
 }  // namespace
 
 SessionWriter::SessionWriter(const SessionPaths& paths, const SessionConfig& config)
-    : config_(config), pending_(static_cast<std::size_t>(config.imu_count)) {
+    : config_(config), grouper_(static_cast<std::size_t>(config.imu_count)) {
   csv_ = std::make_unique<CsvWriter>(paths.csv, csv_columns(config));
   txt_ = std::make_unique<AtomicFile>(paths.txt);
   auto& t = txt_->stream();
@@ -97,38 +97,29 @@ void SessionWriter::add(const ImuSample& s, const protocol::RawFrame& f) {
   if (config_.wire.format == protocol::Format::kArmtrack) t << '\t' << f.cable_adc;
   t << '\n';
 
-  if (s.sensor_id >= pending_.size()) return;
-  if (counter_ && *counter_ != s.counter) flush_row();
-  counter_ = s.counter;
-  pending_[s.sensor_id].emplace(s, f);
-  bool complete = true;
-  for (const auto& p : pending_) complete = complete && p.has_value();
-  if (complete) flush_row();
+  if (s.sensor_id >= grouper_.slots()) return;
+  if (auto group = grouper_.add(s.sensor_id, s)) write_row(*group);
 }
 
-void SessionWriter::flush_row() {
-  if (!counter_) return;
+void SessionWriter::write_row(const protocol::CounterGroup& group) {
   row_.clear();
-  const ImuSample* any = nullptr;
-  for (const auto& p : pending_)
-    if (p && !any) any = &p->first;
-  row_.push_back(any->t);
+  const ImuSample& any = group.first();
+  row_.push_back(any.t);
   ImuSample missing;
   missing.gyr.setConstant(kNaN);
   missing.acc.setConstant(kNaN);
-  for (const auto& p : pending_)
-    append_imu_values(row_, p ? p->first : missing, false, true, false);
-  if (config_.wire.format == protocol::Format::kArmtrack) row_.push_back(any->cable_mm);
-  row_.push_back(static_cast<double>(*counter_));
-  for (const auto& p : pending_) row_.push_back(p ? p->first.status : kNaN);
+  for (std::size_t i = 0; i < group.slots; ++i)
+    append_imu_values(row_, group.samples[i] ? *group.samples[i] : missing, false, true, false);
+  if (config_.wire.format == protocol::Format::kArmtrack) row_.push_back(any.cable_mm);
+  row_.push_back(static_cast<double>(group.counter));
+  for (std::size_t i = 0; i < group.slots; ++i)
+    row_.push_back(group.samples[i] ? group.samples[i]->status : kNaN);
   csv_->row(row_);
   ++rows_;
-  for (auto& p : pending_) p.reset();
-  counter_.reset();
 }
 
 void SessionWriter::commit() {
-  flush_row();
+  if (auto group = grouper_.flush()) write_row(*group);
   csv_->commit();
   txt_->commit();
 }

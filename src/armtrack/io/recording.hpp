@@ -17,6 +17,7 @@
 
 #include "armtrack/core/sample.hpp"
 #include "armtrack/io/csv.hpp"
+#include "armtrack/protocol/counter_grouper.hpp"
 #include "armtrack/protocol/decoder.hpp"
 #include "armtrack/protocol/device_codec.hpp"
 #include "armtrack/protocol/wire_format.hpp"
@@ -54,13 +55,12 @@ class SessionWriter {
   void commit();
 
  private:
-  void flush_row();
+  void write_row(const protocol::CounterGroup& group);
 
   SessionConfig config_;
   std::unique_ptr<CsvWriter> csv_;
   std::unique_ptr<AtomicFile> txt_;
-  std::optional<std::uint32_t> counter_;
-  std::vector<std::optional<std::pair<ImuSample, protocol::RawFrame>>> pending_;
+  protocol::CounterGrouper grouper_;
   std::vector<double> row_;
   std::uint64_t rows_ = 0;
 };

@@ -30,34 +30,23 @@ std::optional<LiveFrame> PoseChain::add(const ImuSample& s) {
   if (s.sensor_id >= slot_of_sensor_.size()) return std::nullopt;
   const int slot = slot_of_sensor_[s.sensor_id];
   if (slot < 0) return std::nullopt;
-  auto& other = pending_[static_cast<std::size_t>(1 - slot)];
-  if (other && other->counter != s.counter) {
-    // Frames of one counter arrive together; an older partner means a lost frame.
-    if (other->counter < s.counter) {
-      other.reset();
-      ++incomplete_;
-    } else {
-      ++incomplete_;
-      return std::nullopt;
-    }
+  const auto group = grouper_.add(static_cast<std::size_t>(slot), s);
+  if (!group) return std::nullopt;
+  if (!group->complete()) {
+    ++incomplete_;
+    return std::nullopt;
   }
-  auto& mine = pending_[static_cast<std::size_t>(slot)];
-  if (mine) ++incomplete_;
-  mine = s;
-  if (!other) return std::nullopt;
 
-  const ImuSample& up = *pending_[0];
-  const ImuSample& fore = *pending_[1];
+  const ImuSample& up = *group->samples[0];
+  const ImuSample& fore = *group->samples[1];
   LiveFrame f;
-  f.counter = s.counter;
+  f.counter = group->counter;
   f.pose = tracker_.update(up, fore, std::isfinite(fore.cable_mm) ? fore.cable_mm : up.cable_mm);
   f.received = std::max(up.host_time, fore.host_time);
   for (std::size_t i = 0; i < 2; ++i) {
-    const ImuSample& x = *pending_[i];
+    const ImuSample& x = *group->samples[i];
     f.imu[i] = {true, x.gyr, x.acc, x.temp_c};
   }
-  pending_[0].reset();
-  pending_[1].reset();
   return f;
 }
 

@@ -16,6 +16,7 @@
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/core/sample.hpp"
 #include "armtrack/live/frame.hpp"
+#include "armtrack/protocol/counter_grouper.hpp"
 
 namespace armtrack::live {
 
@@ -30,14 +31,14 @@ class PoseChain {
   /// (a lost frame of the other IMU) is skipped.
   std::optional<LiveFrame> add(const ImuSample& sample);
 
-  /// Counters skipped because one IMU's sample was missing.
-  std::uint64_t incomplete() const { return incomplete_; }
+  /// Counters skipped because one IMU's sample was missing (or came twice).
+  std::uint64_t incomplete() const { return incomplete_ + grouper_.duplicates(); }
   const arm::ArmTracker& tracker() const { return tracker_; }
 
  private:
   arm::ArmTracker tracker_;
   std::array<int, 4> slot_of_sensor_{-1, -1, -1, -1};  // sensor id → 0 upper arm, 1 forearm
-  std::array<std::optional<ImuSample>, 2> pending_;
+  protocol::CounterGrouper grouper_{2};  // slot 0 upper arm, 1 forearm
   std::uint64_t incomplete_ = 0;
 };
 
