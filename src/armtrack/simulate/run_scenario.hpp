@@ -1,0 +1,45 @@
+// Running a scenario (sim/scenario.hpp) through the emulated sensor board offline, as fast as
+// possible, writing what the board sent (device.bin), the same stream decoded to SI (imu.csv —
+// the live acquisition's code path: firmware and register models quantise and clip, the decoder
+// and device codec convert back), the ground truth (truth.csv, truth.json), the error profile
+// used (profile.json) and, for arm scenarios, arm.json. `armtrack simulate` is this function.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "armtrack/protocol/wire_format.hpp"
+
+namespace armtrack::simulate {
+
+struct ScenarioRun {
+  std::string scenario;       ///< a name of sim::list_scenarios()
+  double seconds = 0.0;       ///< length, s (0: the scenario's default)
+  std::uint64_t seed = 1;     ///< seed of every random draw
+  std::string profile;        ///< IMU error profile JSON file ("": the default profile)
+  bool errors = true;         ///< false: ideal sensors
+  protocol::WireFormat wire;  ///< frame format and encoding of device.bin
+  std::filesystem::path output;  ///< output folder (created if missing)
+};
+
+struct ScenarioRunResult {
+  std::uint64_t rows = 0;        ///< samples (counters with every IMU's frame) written
+  std::uint64_t incomplete = 0;  ///< counters that lost a frame on the link
+  double duration_s = 0.0;       ///< the scenario's length, s
+  double rate_hz = 0.0;          ///< the board's sample rate (from its period in µs), Hz
+};
+
+struct ScenarioRunHooks {
+  /// Called after every chunk of device time: the scenario's length (s) and the percentage done.
+  std::function<void(double total_s, int percent)> progress;
+  /// Polled before every chunk; true aborts with InputError and writes nothing.
+  std::function<bool()> interrupted;
+};
+
+/// Throws UsageError for an unknown scenario or a format that cannot carry it, InputError for
+/// an output folder that cannot be created or a file that cannot be written.
+ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& hooks = {});
+
+}  // namespace armtrack::simulate
