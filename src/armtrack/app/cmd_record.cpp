@@ -6,15 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 #include <thread>
 
 #include "armtrack/app/board_options.hpp"
 #include "armtrack/app/command.hpp"
-#include "armtrack/io/acquisition.hpp"
-#include "armtrack/io/raw_log.hpp"
-#include "armtrack/io/recording.hpp"
+#include "armtrack/io/session_recorder.hpp"
 
 namespace armtrack::app {
 namespace {
@@ -71,71 +68,37 @@ int run_record(const BoardOptions& board, const RecordOptions& o) {
           : UINT64_MAX;
 
   config.max_rows = max_rows == UINT64_MAX ? 0 : max_rows;
-  io::Acquisition acq(as);
-  io::SessionDecoder session(paths, max_rows);
-  std::unique_ptr<io::RawLogWriter> log = std::make_unique<io::RawLogWriter>(paths.log);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto ns_since_start = [t0](std::chrono::steady_clock::time_point t) {
-    return static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(t - t0).count());
-  };
-  // Callbacks run on the acquisition thread; log and session are only touched there until
-  // acq.stop() has joined it.
-  acq.on_raw([&](std::span<const std::uint8_t> bytes, std::chrono::steady_clock::time_point when,
-                 bool stream_start) {
-    if (stream_start) {
-      config.device = acq.stats().device;
-      log->config(config.to_json());
-      log->stream_start(ns_since_start(when));
-      session.config(config);
-      session.stream_start();
-      return;
-    }
-    if (session.full()) return;
-    log->serial(bytes, ns_since_start(when));
-    session.bytes(bytes);
-  });
-  acq.on_event([](io::LinkState state, const std::string& msg) {
+  io::SessionRecorder rec(as, paths, config, max_rows);
+  rec.on_event([](io::LinkState state, const std::string& msg) {
     if (state == io::LinkState::kReconnecting || state == io::LinkState::kStreaming)
       std::fprintf(stderr, "\narmtrack record: %s\n", msg.c_str());
   });
-  try {
-    acq.start();
-  } catch (...) {
-    log.reset();
-    std::filesystem::remove(paths.log);
-    throw;
-  }
+  auto last_print = std::chrono::steady_clock::now();
+  rec.start();
 
   const bool tty = ::isatty(2);
-  auto last_print = t0;
-  while (!interrupted() && !session.full() && acq.state() != io::LinkState::kFailed) {
+  while (!interrupted() && !rec.done()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const auto now = std::chrono::steady_clock::now();
     if (now - last_print >= std::chrono::seconds(1)) {
       last_print = now;
-      const auto st = acq.stats();
+      const auto st = rec.stats();
       std::fprintf(stderr,
                    "%srecord: %s, %.1f samples/s, %llu samples, %llu lost, %llu CRC errors%s",
                    tty ? "\r" : "", io::to_string(st.state), st.samples_per_s,
-                   static_cast<unsigned long long>(session.rows()),
+                   static_cast<unsigned long long>(rec.rows()),
                    static_cast<unsigned long long>(st.lost_frames),
                    static_cast<unsigned long long>(st.crc_errors), tty ? "   " : "\n");
     }
   }
-  acq.stop();
-  log->close();
-  const auto st = acq.stats();
+  rec.stop();
+  const auto st = rec.stats();
   if (tty) std::fprintf(stderr, "\n");
-  if (acq.state() == io::LinkState::kFailed && !session.full()) {
-    throw InputError(acq.error() + " (" + std::to_string(session.rows()) + " samples kept in " +
-                     paths.log.string() + "; `armtrack convert` turns it into CSV)");
-  }
-  session.commit();
+  rec.finish();
   std::fprintf(stderr,
                "armtrack record: %llu samples -> %s, %s, %s; %llu lost frames, %llu CRC errors, "
                "%u reconnects\n",
-               static_cast<unsigned long long>(session.rows()), paths.csv.c_str(),
+               static_cast<unsigned long long>(rec.rows()), paths.csv.c_str(),
                paths.txt.c_str(), paths.log.c_str(),
                static_cast<unsigned long long>(st.lost_frames),
                static_cast<unsigned long long>(st.crc_errors), st.reconnects);

@@ -4,8 +4,7 @@
 #include <unistd.h>
 
 #include "armtrack/core/error.hpp"
-#include "armtrack/io/raw_log.hpp"
-#include "armtrack/io/recording.hpp"
+#include "armtrack/io/recording_tap.hpp"
 #include "armtrack/live/pose_chain.hpp"
 
 namespace armtrack::live {
@@ -29,29 +28,17 @@ void Pipeline::start() {
   if (settings_.raw_log.has_parent_path()) {
     std::filesystem::create_directories(settings_.raw_log.parent_path());
   }
-  recorder_ = std::make_unique<io::RawLogWriter>(settings_.raw_log);
+  // As `armtrack record` writes it, without the CSV: the configuration the board confirmed at
+  // every stream start, then the serial bytes.
+  io::SessionConfig session;
+  session.wire = settings_.acquisition.wire;
+  session.imu_count = settings_.acquisition.imu_count;
+  session.segments = settings_.segments;
+  session.port = settings_.acquisition.port;
+  recorder_ = std::make_unique<io::RecordingTap>(settings_.raw_log, session);
 
   acquisition_ = std::make_unique<io::Acquisition>(settings_.acquisition);
-  t0_ = std::chrono::steady_clock::now();
-  acquisition_->on_raw([this](std::span<const std::uint8_t> bytes,
-                              std::chrono::steady_clock::time_point when, bool stream_start) {
-    const auto ns = static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(when - t0_).count());
-    if (stream_start) {
-      // As `armtrack record` writes it: the configuration the board confirmed, then the marker
-      // (the decoder resynchronises there).
-      io::SessionConfig session;
-      session.wire = settings_.acquisition.wire;
-      session.device = acquisition_->stats().device;
-      session.imu_count = settings_.acquisition.imu_count;
-      session.segments = settings_.segments;
-      session.port = settings_.acquisition.port;
-      recorder_->config(session.to_json());
-      recorder_->stream_start(ns);
-    } else {
-      recorder_->serial(bytes, ns);
-    }
-  });
+  recorder_->attach(*acquisition_);
   acquisition_->on_sample([this](const ImuSample& s) {
     if (acquisition_tid_.load(std::memory_order_relaxed) == 0) acquisition_tid_ = current_tid();
     queue_.push(s);

@@ -22,7 +22,7 @@
 #include "armtrack/live/frame.hpp"
 
 namespace armtrack::io {
-class RawLogWriter;
+class RecordingTap;
 }
 
 namespace armtrack::live {
@@ -80,11 +80,10 @@ class Pipeline {
   PipelineSettings settings_;
   std::vector<FrameSink*> sinks_;
   std::unique_ptr<io::Acquisition> acquisition_;
-  std::unique_ptr<io::RawLogWriter> recorder_;
+  std::unique_ptr<io::RecordingTap> recorder_;
   std::unique_ptr<PoseChain> chain_;
   BoundedQueue<ImuSample> queue_;
   std::thread processing_;
-  std::chrono::steady_clock::time_point t0_;
   std::atomic<std::uint64_t> frames_{0};
   std::atomic<std::uint64_t> incomplete_{0};
   std::atomic<int> calibration_{0};

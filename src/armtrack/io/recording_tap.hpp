@@ -1,0 +1,59 @@
+// The recording tap: the bytes the acquisition thread reads (Acquisition::on_raw) go into the
+// session's raw log (.atlog) — the configuration the board confirmed at every stream start,
+// then the serial data — and, for `armtrack record`, decoded into session.csv/.txt as well.
+// The live pipeline and `armtrack record` both record through this class.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+
+#include "armtrack/io/recording.hpp"
+
+namespace armtrack::io {
+
+class Acquisition;
+class RawLogWriter;
+
+class RecordingTap {
+ public:
+  /// Raw log only; creates the file (throws InputError naming it).
+  RecordingTap(const std::filesystem::path& log, SessionConfig config);
+  /// Raw log at paths.log plus session.csv/.txt of at most `max_rows` rows (the log stops
+  /// there too).
+  RecordingTap(const SessionPaths& paths, SessionConfig config, std::uint64_t max_rows);
+  ~RecordingTap();
+  RecordingTap(const RecordingTap&) = delete;
+  RecordingTap& operator=(const RecordingTap&) = delete;
+
+  /// Records what `acq` reads from now on (sets its on_raw callback; host times count from
+  /// here). The callback runs on the acquisition thread: close(), commit() and discard()
+  /// only after acq.stop().
+  void attach(Acquisition& acq);
+
+  /// Rows decoded into session.csv so far (0 without them); may be read from any thread.
+  std::uint64_t rows() const;
+  /// The row limit is reached: nothing more is recorded.
+  bool full() const;
+  /// Closes (syncs) the raw log.
+  void close();
+  /// Renames session.csv/.txt into place (no-op for a raw log only).
+  void commit();
+  /// Closes and deletes the raw log (nothing was recorded: the port did not open).
+  void discard();
+
+ private:
+  void record(std::span<const std::uint8_t> bytes, std::chrono::steady_clock::time_point when,
+              bool stream_start);
+
+  std::filesystem::path log_path_;
+  SessionConfig config_;
+  Acquisition* acquisition_ = nullptr;
+  std::unique_ptr<SessionDecoder> session_;
+  std::unique_ptr<RawLogWriter> log_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace armtrack::io
