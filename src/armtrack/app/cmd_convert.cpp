@@ -5,7 +5,6 @@
 
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
-#include "armtrack/io/raw_log.hpp"
 #include "armtrack/io/recording.hpp"
 
 namespace armtrack::app {
@@ -17,21 +16,7 @@ int run_convert(const std::string& input, const std::string& output, bool salvag
   if (std::filesystem::path(input) == paths.csv || std::filesystem::path(input) == paths.txt)
     throw UsageError("--output would overwrite --input");
   io::SessionDecoder session(paths);
-  const io::LogReadResult r = io::read_raw_log(input, [&](const io::LogRecord& rec) {
-    switch (rec.type) {
-      case io::LogRecordType::kConfig:
-        if (!rec.payload.empty())
-          session.config(io::SessionConfig::from_json(
-              std::string(rec.payload.begin(), rec.payload.end()), input));
-        break;
-      case io::LogRecordType::kStreamStart:
-        session.stream_start();
-        break;
-      case io::LogRecordType::kSerial:
-        session.bytes(rec.payload);
-        break;
-    }
-  });
+  const io::LogReadResult r = io::decode_raw_log(input, session);
   if (!r.tail_error.empty()) {
     const bool truncated = r.tail_error.find("truncated") != std::string::npos;
     if (!truncated && !salvage)

@@ -167,4 +167,22 @@ void SessionDecoder::commit() {
   writer_->commit();
 }
 
+LogReadResult decode_raw_log(const std::filesystem::path& log, SessionDecoder& session) {
+  return read_raw_log(log, [&](const LogRecord& rec) {
+    switch (rec.type) {
+      case LogRecordType::kConfig:
+        if (!rec.payload.empty())
+          session.config(SessionConfig::from_json(
+              std::string(rec.payload.begin(), rec.payload.end()), log.string()));
+        break;
+      case LogRecordType::kStreamStart:
+        session.stream_start();
+        break;
+      case LogRecordType::kSerial:
+        session.bytes(rec.payload);
+        break;
+    }
+  });
+}
+
 }  // namespace armtrack::io

@@ -17,6 +17,7 @@
 
 #include "armtrack/core/sample.hpp"
 #include "armtrack/io/csv.hpp"
+#include "armtrack/io/raw_log.hpp"
 #include "armtrack/protocol/counter_grouper.hpp"
 #include "armtrack/protocol/decoder.hpp"
 #include "armtrack/protocol/device_codec.hpp"
@@ -96,5 +97,9 @@ class SessionDecoder {
   std::atomic<std::uint64_t> rows_{0};
   std::optional<std::uint32_t> last_counter_;
 };
+
+/// Feeds every good record of a raw log to `session`, in order (what `armtrack convert` does);
+/// a damaged tail is reported in the result. Throws InputError for a bad config record.
+LogReadResult decode_raw_log(const std::filesystem::path& log, SessionDecoder& session);
 
 }  // namespace armtrack::io
