@@ -59,6 +59,7 @@ struct Acquisition::Session {
   std::uint64_t rx_bytes = 0;          // bytes seen while waiting for the current answer
   std::vector<std::uint8_t> leftover;  // bytes after "OK start"
   protocol::DeviceConfig device;
+  std::vector<protocol::RawFrame> frames;  // decoded from the latest chunk
 };
 
 Acquisition::Acquisition(AcquisitionSettings settings) : settings_(std::move(settings)) {
@@ -106,10 +107,8 @@ void Acquisition::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-namespace {
-
 // Waits until `rx` contains `token` (returns its position) or the timeout; throws LinkError.
-class Talker {
+class Acquisition::Talker {
  public:
   Talker(SerialPort& port, std::string& rx, std::uint64_t& rx_bytes, const std::atomic<bool>& stop)
       : port_(port), rx_(rx), rx_bytes_(rx_bytes), stop_(stop) {}
@@ -178,191 +177,225 @@ class Talker {
   const std::atomic<bool>& stop_;
 };
 
-}  // namespace
-
 void Acquisition::run() {
-  Session& s = *session_;
   int failures = 0;
   bool ever_streamed = false;
-  std::vector<protocol::RawFrame> frames;
-  std::uint8_t buf[4096];
-
   while (!stop_requested_) {
     try {
-      if (!s.port) {
-        set_state(LinkState::kOpening, "opening " + settings_.port);
-        s.port = std::make_unique<SerialPort>(settings_.port, settings_.baud);
-      }
+      open_port();
       set_state(LinkState::kNegotiating, "negotiating the link on " + settings_.port);
-      SerialPort& port = *s.port;
+      SerialPort& port = *session_->port;
       port.flush_input();
-      s.rx_bytes = 0;
-      Talker talk(port, s.rx, s.rx_bytes, stop_requested_);
-      const milliseconds rt = settings_.response_timeout;
-
-      // 1. An RN-41 in between? It answers "$$$" with "CMD".
-      talk.send("$$$");
-      bool rn41 = talk.wait_any({"CMD"}, rt).second == 0;
-      if (rn41) {
-        talk.send("GK\r");
-        auto [pos, which] = talk.wait_any({"1,", "0,"}, rt);
-        if (which < 0) throw LinkError(talk.no_answer("'GK' (RN-41 link status)", rt));
-        if (which == 1) {
-          talk.send(settings_.rn41_address.empty() ? std::string("C\r")
-                                                   : "C," + settings_.rn41_address + "\r");
-          if (talk.wait_any({"TRYING"}, rt).second < 0)
-            throw LinkError(talk.no_answer("'C' (RN-41 connect)", rt));
-          bool up = false;
-          for (int i = 0; i < 10 && !up && !stop_requested_; ++i) {
-            talk.send("GK\r");
-            up = talk.wait_any({"1,"}, milliseconds(300)).second == 0;
-          }
-          if (!up) throw LinkError(settings_.port + ": the RN-41 could not connect to the board");
-        }
-        talk.send("---\r");
-        if (talk.wait_any({"END"}, rt).second < 0)
-          throw LinkError(talk.no_answer("'---' (RN-41 leave command mode)", rt));
-      }
-
-      // 2. The board: it may still be streaming from an earlier session.
-      talk.command("stop", "OK stop", rt);
-      protocol::DeviceConfig device = s.device;
-      if (settings_.configure) {
-        const std::string line = talk.command(
-            "period " + std::to_string(settings_.sample_period_us), "OK period_us=", rt);
-        unsigned long period = 0;
-        if (std::sscanf(line.c_str(), "OK period_us=%lu", &period) != 1 || period == 0)
-          throw LinkError(settings_.port + ": unexpected answer to 'period': " + line);
-        device.sample_period_us = static_cast<std::uint32_t>(period);
-        device.gyro_range = settings_.gyro_range;
-        talk.command("range " + std::to_string(static_cast<int>(settings_.gyro_range)),
-                     "OK range=", rt);
-        talk.command("filter " + std::to_string(settings_.filter_log2_taps), "OK filter=", rt);
-        talk.command("format " + std::string(protocol::to_string(settings_.wire.format)),
-                     "OK format=", rt);
-        talk.command("mode " + std::string(protocol::to_string(settings_.wire.encoding)),
-                     "OK mode=", rt);
-        talk.command("imus " + std::to_string(settings_.imu_count), "OK imus=", rt);
-      }
-      talk.send("start\r");
-      const auto [spos, swhich] = talk.wait_any({"OK start\r\n"}, rt);
-      if (swhich < 0) throw LinkError(talk.no_answer("'start'", rt));
-      const std::size_t after = spos + std::string("OK start\r\n").size();
-      s.leftover.assign(s.rx.begin() + static_cast<std::ptrdiff_t>(after), s.rx.end());
-      s.rx.clear();
-
-      s.device = device;
-      s.decoder.set_format(settings_.wire);
-      {
-        std::lock_guard lock(mutex_);
-        stats_.rn41 = rn41;
-        stats_.device = device;
-        if (ever_streamed) ++stats_.reconnects;
-      }
-      set_state(LinkState::kStreaming,
-                std::string(ever_streamed ? "reconnected: " : "streaming: ") +
-                    std::string(protocol::to_string(settings_.wire.format)) + " " +
-                    std::string(protocol::to_string(settings_.wire.encoding)) + " at " +
-                    rate_text(device.rate_hz()) + " Hz" + (rn41 ? " via RN-41" : ""));
+      session_->rx_bytes = 0;
+      Talker talk(port, session_->rx, session_->rx_bytes, stop_requested_);
+      const bool rn41 = connect_rn41(talk);
+      const protocol::DeviceConfig device = configure_board(talk);
+      start_stream(talk, device);
+      announce_stream(device, rn41, ever_streamed);
       ever_streamed = true;
       failures = 0;
-
-      // 3. Stream.
-      auto now = Clock::now();
-      if (on_raw_) on_raw_({}, now, true);
-      auto last_good = now;
-      auto rate_t0 = now;
-      std::uint64_t rate_n0 = 0, bytes_since_good = 0;
-      std::span<const std::uint8_t> chunk(s.leftover);
-      for (;;) {
-        if (!chunk.empty()) {
-          if (on_raw_) on_raw_(chunk, now, false);
-          frames.clear();
-          s.decoder.feed(chunk, frames);
-          bytes_since_good += chunk.size();
-          for (const auto& f : frames) {
-            ImuSample x = protocol::to_imu_sample(f, s.device, settings_.wire.format);
-            x.host_time = now;
-            if (on_sample_) on_sample_(x);
-          }
-          if (!frames.empty()) {
-            last_good = now;
-            bytes_since_good = 0;
-          }
-          const auto& d = s.decoder.stats();
-          std::lock_guard lock(mutex_);
-          stats_.samples += frames.size();
-          stats_.bytes += chunk.size();
-          stats_.lost_frames = d.lost_frames;
-          stats_.crc_errors = d.crc_errors;
-          stats_.resyncs = d.resyncs;
-          stats_.bytes_skipped = d.bytes_skipped;
-        }
-        if (stop_requested_) break;
-        now = Clock::now();
-        if (now - rate_t0 >= std::chrono::seconds(1)) {
-          std::lock_guard lock(mutex_);
-          stats_.samples_per_s = static_cast<double>(stats_.samples - rate_n0) /
-                                 std::chrono::duration<double>(now - rate_t0).count();
-          rate_n0 = stats_.samples;
-          rate_t0 = now;
-        }
-        if (now - last_good > settings_.data_timeout) {
-          if (bytes_since_good > 0)
-            throw LinkError(settings_.port + ": " + std::to_string(bytes_since_good) +
-                            " bytes in " + seconds_text(settings_.data_timeout) +
-                            " but no valid frame (wrong baud rate or format?)");
-          throw LinkError(settings_.port + ": no data for " + seconds_text(settings_.data_timeout) +
-                          " (device stopped streaming)");
-        }
-        const std::size_t n = s.port->read_some(buf, milliseconds(100));
-        now = Clock::now();
-        chunk = std::span<const std::uint8_t>(buf, n);
-      }
+      read_stream();
       break;  // stop requested
     } catch (const std::exception& e) {
       // LinkError, or InputError from the port (unplugged, hang-up, cannot reopen).
       if (stop_requested_) break;
-      ++failures;
-      {
-        std::lock_guard lock(mutex_);
-        stats_.samples_per_s = 0;
-      }
-      s.port.reset();  // reopen, as after unplugging a dongle
-      if (settings_.max_reconnects >= 0 && failures > settings_.max_reconnects) {
-        const std::string msg =
-            std::string(e.what()) +
-            (settings_.max_reconnects > 0
-                 ? "; gave up after " + std::to_string(settings_.max_reconnects) +
-                       " reconnect attempts"
-                 : "");
-        {
-          std::lock_guard lock(mutex_);
-          error_ = msg;
-        }
-        set_state(LinkState::kFailed, msg);
-        return;
-      }
-      set_state(
-          LinkState::kReconnecting,
-          std::string(e.what()) + "; reconnecting (attempt " + std::to_string(failures) +
-              (settings_.max_reconnects >= 0 ? " of " + std::to_string(settings_.max_reconnects)
-                                             : std::string()) +
-              ")");
-      const auto until = Clock::now() + settings_.reconnect_delay;
-      while (!stop_requested_ && Clock::now() < until)
-        std::this_thread::sleep_for(milliseconds(20));
+      if (!retry_after_link_loss(e, ++failures)) return;
     }
   }
-  if (s.port) {
-    try {
-      s.port->write(std::string("stop\r"));
-    } catch (const std::exception&) {
-      // best effort: the board may be gone
-    }
-    s.port.reset();
-  }
+  stop_board();
   set_state(LinkState::kStopped, "stopped");
+}
+
+void Acquisition::open_port() {
+  if (session_->port) return;
+  set_state(LinkState::kOpening, "opening " + settings_.port);
+  session_->port = std::make_unique<SerialPort>(settings_.port, settings_.baud);
+}
+
+bool Acquisition::connect_rn41(Talker& talk) {
+  // An RN-41 in between? It answers "$$$" with "CMD".
+  const milliseconds rt = settings_.response_timeout;
+  talk.send("$$$");
+  const bool rn41 = talk.wait_any({"CMD"}, rt).second == 0;
+  if (!rn41) return false;
+  talk.send("GK\r");
+  auto [pos, which] = talk.wait_any({"1,", "0,"}, rt);
+  if (which < 0) throw LinkError(talk.no_answer("'GK' (RN-41 link status)", rt));
+  if (which == 1) {
+    talk.send(settings_.rn41_address.empty() ? std::string("C\r")
+                                             : "C," + settings_.rn41_address + "\r");
+    if (talk.wait_any({"TRYING"}, rt).second < 0)
+      throw LinkError(talk.no_answer("'C' (RN-41 connect)", rt));
+    bool up = false;
+    for (int i = 0; i < 10 && !up && !stop_requested_; ++i) {
+      talk.send("GK\r");
+      up = talk.wait_any({"1,"}, milliseconds(300)).second == 0;
+    }
+    if (!up) throw LinkError(settings_.port + ": the RN-41 could not connect to the board");
+  }
+  talk.send("---\r");
+  if (talk.wait_any({"END"}, rt).second < 0)
+    throw LinkError(talk.no_answer("'---' (RN-41 leave command mode)", rt));
+  return true;
+}
+
+protocol::DeviceConfig Acquisition::configure_board(Talker& talk) {
+  // The board may still be streaming from an earlier session.
+  const milliseconds rt = settings_.response_timeout;
+  talk.command("stop", "OK stop", rt);
+  protocol::DeviceConfig device = session_->device;
+  if (!settings_.configure) return device;
+  const std::string line =
+      talk.command("period " + std::to_string(settings_.sample_period_us), "OK period_us=", rt);
+  unsigned long period = 0;
+  if (std::sscanf(line.c_str(), "OK period_us=%lu", &period) != 1 || period == 0)
+    throw LinkError(settings_.port + ": unexpected answer to 'period': " + line);
+  device.sample_period_us = static_cast<std::uint32_t>(period);
+  device.gyro_range = settings_.gyro_range;
+  talk.command("range " + std::to_string(static_cast<int>(settings_.gyro_range)), "OK range=",
+               rt);
+  talk.command("filter " + std::to_string(settings_.filter_log2_taps), "OK filter=", rt);
+  talk.command("format " + std::string(protocol::to_string(settings_.wire.format)),
+               "OK format=", rt);
+  talk.command("mode " + std::string(protocol::to_string(settings_.wire.encoding)), "OK mode=",
+               rt);
+  talk.command("imus " + std::to_string(settings_.imu_count), "OK imus=", rt);
+  return device;
+}
+
+void Acquisition::start_stream(Talker& talk, const protocol::DeviceConfig& device) {
+  const milliseconds rt = settings_.response_timeout;
+  Session& s = *session_;
+  talk.send("start\r");
+  const auto [spos, swhich] = talk.wait_any({"OK start\r\n"}, rt);
+  if (swhich < 0) throw LinkError(talk.no_answer("'start'", rt));
+  const std::size_t after = spos + std::string("OK start\r\n").size();
+  s.leftover.assign(s.rx.begin() + static_cast<std::ptrdiff_t>(after), s.rx.end());
+  s.rx.clear();
+  s.device = device;
+  s.decoder.set_format(settings_.wire);
+}
+
+void Acquisition::announce_stream(const protocol::DeviceConfig& device, bool rn41,
+                                  bool reconnected) {
+  {
+    std::lock_guard lock(mutex_);
+    stats_.rn41 = rn41;
+    stats_.device = device;
+    if (reconnected) ++stats_.reconnects;
+  }
+  set_state(LinkState::kStreaming,
+            std::string(reconnected ? "reconnected: " : "streaming: ") +
+                std::string(protocol::to_string(settings_.wire.format)) + " " +
+                std::string(protocol::to_string(settings_.wire.encoding)) + " at " +
+                rate_text(device.rate_hz()) + " Hz" + (rn41 ? " via RN-41" : ""));
+}
+
+void Acquisition::read_stream() {
+  Session& s = *session_;
+  std::uint8_t buf[4096];
+  auto now = Clock::now();
+  if (on_raw_) on_raw_({}, now, true);
+  auto last_good = now;
+  auto rate_t0 = now;
+  std::uint64_t rate_n0 = 0, bytes_since_good = 0;
+  std::span<const std::uint8_t> chunk(s.leftover);
+  for (;;) {
+    if (!chunk.empty()) {
+      bytes_since_good += chunk.size();
+      if (deliver(chunk, now)) {
+        last_good = now;
+        bytes_since_good = 0;
+      }
+    }
+    if (stop_requested_) return;
+    now = Clock::now();
+    if (now - rate_t0 >= std::chrono::seconds(1)) {
+      update_rate(now - rate_t0, rate_n0);
+      rate_t0 = now;
+    }
+    if (now - last_good > settings_.data_timeout) fail_data_timeout(bytes_since_good);
+    const std::size_t n = s.port->read_some(buf, milliseconds(100));
+    now = Clock::now();
+    chunk = std::span<const std::uint8_t>(buf, n);
+  }
+}
+
+bool Acquisition::deliver(std::span<const std::uint8_t> chunk, Clock::time_point now) {
+  Session& s = *session_;
+  if (on_raw_) on_raw_(chunk, now, false);
+  s.frames.clear();
+  s.decoder.feed(chunk, s.frames);
+  for (const auto& f : s.frames) {
+    ImuSample x = protocol::to_imu_sample(f, s.device, settings_.wire.format);
+    x.host_time = now;
+    if (on_sample_) on_sample_(x);
+  }
+  const auto& d = s.decoder.stats();
+  std::lock_guard lock(mutex_);
+  stats_.samples += s.frames.size();
+  stats_.bytes += chunk.size();
+  stats_.lost_frames = d.lost_frames;
+  stats_.crc_errors = d.crc_errors;
+  stats_.resyncs = d.resyncs;
+  stats_.bytes_skipped = d.bytes_skipped;
+  return !s.frames.empty();
+}
+
+void Acquisition::update_rate(Clock::duration elapsed, std::uint64_t& samples_at_start) {
+  std::lock_guard lock(mutex_);
+  stats_.samples_per_s = static_cast<double>(stats_.samples - samples_at_start) /
+                         std::chrono::duration<double>(elapsed).count();
+  samples_at_start = stats_.samples;
+}
+
+void Acquisition::fail_data_timeout(std::uint64_t bytes_since_good) const {
+  if (bytes_since_good > 0)
+    throw LinkError(settings_.port + ": " + std::to_string(bytes_since_good) + " bytes in " +
+                     seconds_text(settings_.data_timeout) +
+                     " but no valid frame (wrong baud rate or format?)");
+  throw LinkError(settings_.port + ": no data for " + seconds_text(settings_.data_timeout) +
+                   " (device stopped streaming)");
+}
+
+bool Acquisition::retry_after_link_loss(const std::exception& e, int failures) {
+  {
+    std::lock_guard lock(mutex_);
+    stats_.samples_per_s = 0;
+  }
+  session_->port.reset();  // reopen, as after unplugging a dongle
+  if (settings_.max_reconnects >= 0 && failures > settings_.max_reconnects) {
+    const std::string msg =
+        std::string(e.what()) +
+        (settings_.max_reconnects > 0
+             ? "; gave up after " + std::to_string(settings_.max_reconnects) +
+                   " reconnect attempts"
+             : "");
+    {
+      std::lock_guard lock(mutex_);
+      error_ = msg;
+    }
+    set_state(LinkState::kFailed, msg);
+    return false;
+  }
+  set_state(LinkState::kReconnecting,
+            std::string(e.what()) + "; reconnecting (attempt " + std::to_string(failures) +
+                (settings_.max_reconnects >= 0 ? " of " + std::to_string(settings_.max_reconnects)
+                                               : std::string()) +
+                ")");
+  const auto until = Clock::now() + settings_.reconnect_delay;
+  while (!stop_requested_ && Clock::now() < until) std::this_thread::sleep_for(milliseconds(20));
+  return true;
+}
+
+void Acquisition::stop_board() {
+  if (!session_->port) return;
+  try {
+    session_->port->write(std::string("stop\r"));
+  } catch (const std::exception&) {
+    // best effort: the board may be gone
+  }
+  session_->port.reset();
 }
 
 }  // namespace armtrack::io

@@ -24,6 +24,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -114,7 +115,36 @@ class Acquisition {
 
  private:
   struct Session;
+  class Talker;
+  using Clock = std::chrono::steady_clock;
+
+  /// The acquisition thread: connect, stream, reconnect after a lost link, until stopped.
   void run();
+  /// Opens the port unless it is open (after a lost link it is reopened).
+  void open_port();
+  /// If an RN-41 answers "$$$": query its link, connect it if needed, leave command mode.
+  bool connect_rn41(Talker& talk);
+  /// "stop" the board, then send the configured period, range, filter, format, mode and imus;
+  /// returns the device settings the board confirmed.
+  protocol::DeviceConfig configure_board(Talker& talk);
+  /// "start"; keeps what followed "OK start" and readies the decoder.
+  void start_stream(Talker& talk, const protocol::DeviceConfig& device);
+  /// The stream is up: statistics and the kStreaming event.
+  void announce_stream(const protocol::DeviceConfig& device, bool rn41, bool reconnected);
+  /// The read loop: returns when stop is requested, throws when the link is lost.
+  void read_stream();
+  /// One chunk to the raw callback, the decoder and the sample callback, then the statistics;
+  /// true if it held a good frame.
+  bool deliver(std::span<const std::uint8_t> chunk, Clock::time_point now);
+  /// samples_per_s over `elapsed`; `samples_at_start` becomes the current count.
+  void update_rate(Clock::duration elapsed, std::uint64_t& samples_at_start);
+  /// Throws the lost-link error for `data_timeout` without a good frame.
+  [[noreturn]] void fail_data_timeout(std::uint64_t bytes_since_good) const;
+  /// After a lost link: kReconnecting and the delay (true), or kFailed with error() once
+  /// `failures` exceeds max_reconnects (false).
+  bool retry_after_link_loss(const std::exception& e, int failures);
+  /// Tells the board "stop" (best effort) and closes the port.
+  void stop_board();
   void set_state(LinkState s, const std::string& message);
 
   AcquisitionSettings settings_;
