@@ -17,6 +17,8 @@
 
 #include "armtrack/core/sample.hpp"
 #include "armtrack/io/csv.hpp"
+#include "armtrack/io/raw_log.hpp"
+#include "armtrack/protocol/counter_grouper.hpp"
 #include "armtrack/protocol/decoder.hpp"
 #include "armtrack/protocol/device_codec.hpp"
 #include "armtrack/protocol/wire_format.hpp"
@@ -54,13 +56,12 @@ class SessionWriter {
   void commit();
 
  private:
-  void flush_row();
+  void write_row(const protocol::CounterGroup& group);
 
   SessionConfig config_;
   std::unique_ptr<CsvWriter> csv_;
   std::unique_ptr<AtomicFile> txt_;
-  std::optional<std::uint32_t> counter_;
-  std::vector<std::optional<std::pair<ImuSample, protocol::RawFrame>>> pending_;
+  protocol::CounterGrouper grouper_;
   std::vector<double> row_;
   std::uint64_t rows_ = 0;
 };
@@ -96,5 +97,9 @@ class SessionDecoder {
   std::atomic<std::uint64_t> rows_{0};
   std::optional<std::uint32_t> last_counter_;
 };
+
+/// Feeds every good record of a raw log to `session`, in order (what `armtrack convert` does);
+/// a damaged tail is reported in the result. Throws InputError for a bad config record.
+LogReadResult decode_raw_log(const std::filesystem::path& log, SessionDecoder& session);
 
 }  // namespace armtrack::io
