@@ -7,6 +7,7 @@
 #include "armtrack/core/error.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/simulate/run_scenario.hpp"
+#include "armtrack/simulate/training_patient.hpp"
 
 namespace armtrack::app {
 namespace {
@@ -24,6 +25,7 @@ struct SimulateOptions {
 };
 
 std::string scenario_table() {
+  simulate::register_training_scenarios();
   std::string s = "Scenarios (--scenario NAME; default length in brackets):\n";
   for (const sim::ScenarioInfo& info : sim::list_scenarios()) {
     char len[32] = "";
@@ -37,6 +39,7 @@ std::string scenario_table() {
 
 int run_simulate(const SimulateOptions& o) {
   if (o.list) {
+    simulate::register_training_scenarios();
     for (const sim::ScenarioInfo& info : sim::list_scenarios()) std::cout << info.name << "\n";
     return 0;
   }
@@ -96,7 +99,8 @@ const Registration reg{
       sub.footer(
           "Writes DIR/imu.csv (design.md IMU CSV, segment prefixes for several IMUs), "
           "truth.csv, truth.json,\nprofile.json, device.bin and, for arm scenarios, "
-          "arm.json.\n\n" +
+          "arm.json;\ntraining-session also plan.json and truth_trials.csv (the exercise engine on the true "
+          "poses;\nre-score imu.csv with `armtrack train`).\n\n" +
           scenario_table());
       return [o] { return run_simulate(*o); };
     }};

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <stdexcept>
 
 #include "armtrack/core/units.hpp"
 
@@ -231,6 +232,15 @@ ArmSession::ArmSession(const ArmSessionParams& params) : params_(params) {
   for (int i = 0; i < params.blocks; ++i) b.exercise_block(order[i % 4]);
   b.hold(1.0);
   duration_ = keys_.back().t;
+}
+
+void ArmSession::append_key(double t, const ArmJoints& joints) {
+  bool finite = std::isfinite(t);
+  for (double v : joints.q) finite = finite && std::isfinite(v);
+  if (!finite || t < keys_.back().t)
+    throw std::invalid_argument("ArmSession::append_key: time before the last key or not finite");
+  keys_.push_back({t, joints});
+  duration_ = t;
 }
 
 Eigen::Matrix3d ArmSession::nominal_mounting() {
@@ -494,6 +504,15 @@ ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
         std::max(0, static_cast<int>(std::ceil((options.seconds - 30.0) / params.block_s)));
   }
   auto session = std::make_shared<const ArmSession>(params);
+  ArmSessionScenario out;
+  out.session = session;
+  out.scenario = std::make_unique<MotionScenario>(arm_session_setup(session, options), options);
+  return out;
+}
+
+MotionScenarioSetup arm_session_setup(std::shared_ptr<const ArmSession> session,
+                                      const ScenarioOptions& options) {
+  const ArmSessionParams& params = session->params();
   MotionScenarioSetup setup;
   setup.segments = {"upper_arm", "forearm"};
   WornTemperatureParams worn;
@@ -510,10 +529,7 @@ ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
   setup.extra_truth = [session](double t, std::vector<double>& row) {
     append_arm_truth_row(session->truth(t), row);
   };
-  ArmSessionScenario out;
-  out.session = session;
-  out.scenario = std::make_unique<MotionScenario>(std::move(setup), options);
-  return out;
+  return setup;
 }
 
 void register_arm_session_scenarios() {

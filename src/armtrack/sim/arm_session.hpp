@@ -108,6 +108,18 @@ class ArmSession {
   static constexpr int kUpperArm = 0;
   static constexpr int kForearm = 1;
 
+  // Extending a session from outside, e.g. a closed-loop simulated patient that plans its next
+  // movement when it sees what happened (simulate/training_patient.hpp): keys are appended in time
+  // order, so the truth up to the last key before an append never changes.
+  /// Time and joints of the last keyframe (the arm holds them from there on).
+  double last_key_time() const { return keys_.back().t; }
+  const ArmJoints& last_key() const { return keys_.back().j; }
+  /// Appends a keyframe (minimum-jerk from the last one); the duration becomes `t`. Throws
+  /// std::invalid_argument if t is before the last key or a joint value is not finite.
+  void append_key(double t, const ArmJoints& joints);
+  /// Appends a block (its [t0, t1) for reports; blocks do not move the arm).
+  void append_block(ArmBlock block) { blocks_.push_back(std::move(block)); }
+
  private:
   struct Key {
     double t;
@@ -136,6 +148,11 @@ struct ArmSessionScenario {
 };
 ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
                                              const ScenarioOptions& options);
+/// The MotionScenario setup of an existing session (built with params.seed = options.seed and
+/// params.rate_hz = options.profile.sample_rate_hz), as make_arm_session_scenario makes it: for a
+/// caller that adds to it (arm.json keys, extra files) before `MotionScenario(setup, options)`.
+MotionScenarioSetup arm_session_setup(std::shared_ptr<const ArmSession> session,
+                                      const ScenarioOptions& options);
 
 /// The arm's columns of the truth CSV (after the registry's per-IMU and cable columns): elbow
 /// and hook-tip positions, segment → body quaternions (`upper_arm_segment.qw`…; the registry's

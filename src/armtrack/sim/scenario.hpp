@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "armtrack/sim/board_source.hpp"
@@ -59,6 +60,9 @@ class Scenario {
   virtual void truth_row(double t, std::vector<double>& row) const = 0;
   /// Content of arm.json (design.md) for arm scenarios; "" otherwise.
   virtual std::string arm_json() const { return {}; }
+  /// Further files a run writes into the output folder, name → content (e.g. a training
+  /// session's plan.json and truth_trials.csv); none by default.
+  virtual std::vector<std::pair<std::string, std::string>> extra_files() const { return {}; }
   /// The error model of IMU `imu` (its drawn device errors are part of the truth).
   virtual const ImuErrorModel& error_model(int imu) const = 0;
 };
@@ -78,6 +82,8 @@ struct MotionScenarioSetup {
   /// Output sample rate, Hz; 0 = the profile's sample_rate_hz.
   double rate_hz = 0.0;
   std::string arm_json;
+  /// Scenario::extra_files(): name → content.
+  std::vector<std::pair<std::string, std::string>> extra_files;
   /// Extra truth columns (after the per-IMU ones) and their values at t.
   std::vector<std::string> extra_truth_columns;
   std::function<void(double t, std::vector<double>& row)> extra_truth;
@@ -105,6 +111,9 @@ class MotionScenario : public Scenario {
   std::vector<std::string> truth_columns() const override;
   void truth_row(double t, std::vector<double>& row) const override;
   std::string arm_json() const override { return setup_.arm_json; }
+  std::vector<std::pair<std::string, std::string>> extra_files() const override {
+    return setup_.extra_files;
+  }
   const ImuErrorModel& error_model(int imu) const override;
   /// The cable model (its current rest point is part of the truth).
   const CableSensorModel& cable_model() const;

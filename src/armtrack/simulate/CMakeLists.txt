@@ -1,4 +1,6 @@
 # Offline scenario runs: sim/ (the emulated board) writing its files through io/. A module of
-# its own because sim/ must not depend on io/ (nor io/ on sim/).
-armtrack_module(simulate armtrack::sim armtrack::io armtrack::firmware armtrack::protocol
-  armtrack::core nlohmann_json::nlohmann_json)
+# its own because sim/ must not depend on io/ (nor io/ on sim/). The simulated training patient
+# (training_patient.hpp) also runs the exercise engine (train/) on the true poses; offline/ writes
+# its trials CSV.
+armtrack_module(simulate armtrack::offline armtrack::train armtrack::arm armtrack::sim
+  armtrack::io armtrack::firmware armtrack::protocol armtrack::core nlohmann_json::nlohmann_json)

@@ -14,6 +14,7 @@
 #include "armtrack/protocol/device_codec.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/sim/virtual_device.hpp"
+#include "armtrack/simulate/training_patient.hpp"
 
 namespace armtrack::simulate {
 namespace {
@@ -88,6 +89,7 @@ std::filesystem::path create_output_folder(const std::filesystem::path& dir) {
 }  // namespace
 
 ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& hooks) {
+  register_training_scenarios();
   sim::ScenarioOptions so;
   so.seconds = run.seconds;
   so.seed = run.seed;
@@ -178,6 +180,7 @@ ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& h
   write_text(dir / "profile.json", profile.to_json_text());
   write_text(dir / "truth.json", truth_json(run, *sc, profile));
   if (const std::string arm = sc->arm_json(); !arm.empty()) write_text(dir / "arm.json", arm);
+  for (const auto& [name, content] : sc->extra_files()) write_text(dir / name, content);
   result.duration_s = duration;
   result.rate_hz = 1e6 / fw.sample_period_us;
   return result;

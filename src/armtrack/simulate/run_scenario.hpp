@@ -2,7 +2,10 @@
 // possible, writing what the board sent (device.bin), the same stream decoded to SI (imu.csv —
 // the live acquisition's code path: firmware and register models quantise and clip, the decoder
 // and device codec convert back), the ground truth (truth.csv, truth.json), the error profile
-// used (profile.json) and, for arm scenarios, arm.json. `armtrack simulate` is this function.
+// used (profile.json), for arm scenarios arm.json, and the scenario's further files
+// (Scenario::extra_files: plan.json and truth_trials.csv of `training-session`). The scenarios of
+// this module (training_patient.hpp) are registered before the look-up. `armtrack simulate` is
+// this function.
 #pragma once
 
 #include <cstdint>
