@@ -4,7 +4,7 @@ file(GLOB _benches CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 foreach(_src ${_benches})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
-  target_link_libraries(${_name} PRIVATE armtrack::live armtrack::train armtrack::arm armtrack::fusion
+  target_link_libraries(${_name} PRIVATE armtrack::live armtrack::simulate armtrack::offline armtrack::train armtrack::arm armtrack::fusion
     armtrack::calib armtrack::noise armtrack::io armtrack::sim armtrack::firmware
     armtrack::protocol armtrack::core benchmark::benchmark armtrack_warnings)
   target_compile_definitions(${_name} PRIVATE ARMTRACK_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
