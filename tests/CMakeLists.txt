@@ -38,7 +38,7 @@ armtrack_test(live unit armtrack::live)
 armtrack_test(train unit armtrack::train)
 armtrack_test(simulate unit armtrack::simulate)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
-armtrack_test(integration integration armtrack::live)
+armtrack_test(integration integration armtrack::live armtrack::offline)
 foreach(_t test_integration)
   if(TARGET ${_t})
     add_dependencies(${_t} armtrack)

@@ -29,7 +29,6 @@ int run_train(const TrainOptions& o) {
   offline::RescoreHooks hooks;
   hooks.interrupted = interrupted;
   hooks.progress = [](int percent) { std::fprintf(stderr, "\rtrain: %3d%%", percent); };
-  std::fprintf(stderr, "reading %s\n", o.input.c_str());
   const offline::RescoreResult r = offline::rescore(run, hooks);
   std::fprintf(stderr, "\n");
   offline::write_trials_csv(o.output, r.trials);

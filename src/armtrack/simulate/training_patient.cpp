@@ -10,6 +10,7 @@
 #include <string>
 
 #include "armtrack/arm/joint_angles.hpp"
+#include "armtrack/core/error.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/offline/rescore.hpp"
 #include "armtrack/simulate/arm_ik.hpp"
@@ -360,6 +361,8 @@ TrainingSessionTruth simulate_training_session(sim::ArmSessionParams arm,
 namespace {
 
 std::unique_ptr<sim::Scenario> make_training_session(const sim::ScenarioOptions& options) {
+  if (options.seconds > 0)
+    throw UsageError("training-session lasts as long as its plan takes; --seconds does not apply");
   sim::ArmSessionParams arm;
   arm.seed = options.seed;
   arm.rate_hz = options.profile.sample_rate_hz;
