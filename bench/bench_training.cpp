@@ -4,7 +4,9 @@
 // writes it, re-scored as `armtrack train` does (arm tracker → engine), and compared trial by
 // trial with the engine on the true poses (truth_trials.csv).
 //
-//   bench_training [--seeds N] [--first-seed S] [--verbose] [--keep DIR]
+//   bench_training [--seeds N] [--first-seed S] [--ideal] [--verbose] [--keep DIR]
+//
+// --ideal: error-free sensors (what is left is the tracker's own and the engine's).
 //
 // Targets: success/failure agreement 100 %, movement time within 0.1 s, range of motion within
 // 2°, end-point error within 1 cm, aperture error within 0.5 mm.
@@ -134,6 +136,7 @@ int main(int argc, char** argv) {
   int seeds = 10;
   std::uint64_t first = 101;
   bool verbose = false;
+  bool ideal = false;
   std::string keep;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -141,13 +144,16 @@ int main(int argc, char** argv) {
       seeds = std::atoi(argv[++i]);
     } else if (a == "--first-seed" && i + 1 < argc) {
       first = std::strtoull(argv[++i], nullptr, 10);
+    } else if (a == "--ideal") {
+      ideal = true;
     } else if (a == "--verbose") {
       verbose = true;
     } else if (a == "--keep" && i + 1 < argc) {
       keep = argv[++i];
     } else {
       std::fprintf(stderr,
-                   "usage: bench_training [--seeds N] [--first-seed S] [--verbose] [--keep DIR]\n");
+                   "usage: bench_training [--seeds N] [--first-seed S] [--ideal] [--verbose] "
+                   "[--keep DIR]\n");
       return 2;
     }
   }
@@ -169,6 +175,7 @@ int main(int argc, char** argv) {
     simulate::ScenarioRun run;
     run.scenario = "training-session";
     run.seed = seed;
+    run.errors = !ideal;
     run.output = tmp / ("seed-" + std::to_string(seed));
     simulate::run_scenario(run);
     offline::RescoreRun re;
