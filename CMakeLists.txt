@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
+
 option(ARMTRACK_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(ARMTRACK_BUILD_TESTS "Build the tests" ON)
 option(ARMTRACK_BUILD_BENCH "Build the benchmarks" ON)

@@ -81,7 +81,9 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
   sub.add_option("--tls-cert", s.server.tls_cert, "PEM certificate chain: serve HTTPS/WSS only");
   sub.add_option("--tls-key", s.server.tls_key, "PEM private key of --tls-cert");
-  sub.add_option("--web", o->web, "Folder of the viewer (default: the source tree's web/)");
+  sub.add_option("--web", o->web,
+                 "Folder of the viewer (default: the installed share/armtrack/web; for a "
+                 "build-tree binary the source tree's web/)");
   sub.add_option("--record-dir", o->record_dir,
                  "Folder of the session recordings (default ~/.local/share/armtrack/sessions)");
   sub.add_option("--osc", o->osc, "Send OSC/VMC to HOST[:PORT] (VMC's default port 39539)");

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "armtrack/core/data_path.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/text_file.hpp"
 #include "armtrack/io/atomic_file.hpp"
@@ -99,12 +100,8 @@ constexpr const char* kScript = R"JS(
 }  // namespace
 
 std::filesystem::path uplot_dir() {
-  if (const char* env = std::getenv("ARMTRACK_UPLOT_DIR")) return env;
-#ifdef ARMTRACK_UPLOT_DIR
-  return ARMTRACK_UPLOT_DIR;
-#else
-  return "node_modules/uplot/dist";
-#endif
+  if (const char* env = std::getenv("ARMTRACK_UPLOT_DIR"); env && *env) return env;
+  return data_path("node_modules/uplot/dist");
 }
 
 std::string render_html(const Report& report) {

@@ -39,7 +39,8 @@ struct Report {
   std::vector<ReportSection> sections;
 };
 
-/// Where uPlot's dist/ folder is: $ARMTRACK_UPLOT_DIR, else the source tree's node_modules.
+/// Where uPlot's dist/ folder is: $ARMTRACK_UPLOT_DIR, else node_modules/uplot/dist of the
+/// installed data folder or, for a build-tree executable, of the source tree (core/data_path.hpp).
 std::filesystem::path uplot_dir();
 
 /// Renders the page; throws InputError when uPlot's files cannot be read.

@@ -5,9 +5,10 @@
 
 namespace armtrack::live {
 
-/// $ARMTRACK_WEB if set, else the source tree's web/ this build came from.
+/// $ARMTRACK_WEB if set, else web/ of the installed data folder or, for a build-tree
+/// executable, of the source tree (core/data_path.hpp).
 std::filesystem::path default_web_root();
-/// $ARMTRACK_NODE_MODULES if set, else the node_modules beside the web root.
+/// $ARMTRACK_NODE_MODULES if set, else node_modules/ found the same way.
 std::filesystem::path default_node_modules();
 
 }  // namespace armtrack::live
