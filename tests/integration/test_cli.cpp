@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -39,6 +40,30 @@ TEST(Cli, TopLevelHelpAndVersion) {
   const auto version = run_armtrack("--version");
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_NE(version.output.find("armtrack "), std::string::npos);
+}
+
+// `armtrack --version`: "armtrack 0.1.0 (git ee52899)" — the short commit it was built from,
+// "-dirty" after it when tracked files had changes, "unknown" when not built from a git checkout.
+TEST(Cli, VersionNamesTheReleaseAndTheGitRevision) {
+  const auto r = run_armtrack("--version");
+  ASSERT_EQ(r.exit_code, 0);
+  std::smatch m;
+  const std::regex format(
+      R"(armtrack [0-9]+\.[0-9]+\.[0-9]+ \(git ([0-9a-f]{7,40}(-dirty)?|unknown)\)\n)");
+  ASSERT_TRUE(std::regex_match(r.output, m, format)) << r.output;
+  const std::string revision = m[1].str().substr(0, m[1].str().find('-'));
+  const auto git = testing::run_command("git -C '" + testing::source_dir().string() +
+                                        "' rev-parse --show-toplevel");
+  if (revision == "unknown") {
+    EXPECT_NE(git.exit_code, 0) << "built from a git checkout but the revision is unknown";
+  } else {
+    // A commit of this repository (not necessarily HEAD: the tree may have moved on since).
+    EXPECT_EQ(testing::run_command("git -C '" + testing::source_dir().string() + "' cat-file -e " +
+                                   revision + "^{commit}")
+                  .exit_code,
+              0)
+        << revision << " is not a commit of " << testing::source_dir();
+  }
 }
 
 TEST(Cli, NoSubcommandOrUnknownOneIsBadUsage) {

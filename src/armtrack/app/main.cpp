@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/git_revision.hpp"  // generated in the build tree (app/CMakeLists.txt)
 #include "armtrack/core/error.hpp"
 
 namespace armtrack::app {
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   CLI::App cli{"armtrack — tracks a prosthetic arm (IMU + hook-cable sensor) for VR rehabilitation"};
-  cli.set_version_flag("--version", std::string("armtrack ") + ARMTRACK_VERSION);
+  cli.set_version_flag("--version", std::string("armtrack ") + ARMTRACK_VERSION + " (git " +
+                                        ARMTRACK_GIT_REVISION + ")");
   cli.require_subcommand(1);
   cli.fallthrough(false);
 
