@@ -55,6 +55,8 @@ function(armtrack_module name)
 endfunction()
 
 add_subdirectory(src/armtrack)
+# `cmake --install` (binary, viewer, docs, systemd unit) and `cpack -G DEB`: packaging/CMakeLists.txt.
+add_subdirectory(packaging)
 
 if(ARMTRACK_BUILD_TESTS)
   enable_testing()

@@ -41,6 +41,13 @@ foreach(_t test_integration)
     add_dependencies(${_t} armtrack)
   endif()
 endforeach()
+# The install test: `cmake --install` and the .deb (cpack), each run from a scratch folder with no
+# way back to the source tree (needs the armtrack executable built, curl and dpkg-deb).
+add_test(NAME Install.PrefixAndDebServeTheViewer
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/integration/install_test.sh" "${PROJECT_BINARY_DIR}"
+    "${PROJECT_SOURCE_DIR}")
+set_tests_properties(Install.PrefixAndDebServeTheViewer PROPERTIES LABELS "integration;install"
+  TIMEOUT 120 ENVIRONMENT "CMAKE=${CMAKE_COMMAND};CPACK=${CMAKE_CPACK_COMMAND}")
 # Browser tests drive Debian's chromium with playwright-core; see tests/browser/README.md.
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt")
   add_subdirectory(browser)
