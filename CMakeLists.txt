@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
+
 option(ARMTRACK_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(ARMTRACK_BUILD_TESTS "Build the tests" ON)
 option(ARMTRACK_BUILD_BENCH "Build the benchmarks" ON)
@@ -58,6 +60,8 @@ add_subdirectory(src/armtrack)
 if(ARMTRACK_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
+# `cmake --install` (binary, viewer, docs, systemd unit) and `cpack -G DEB`: packaging/CMakeLists.txt.
+add_subdirectory(packaging)
 
 if(ARMTRACK_BUILD_TESTS)
   enable_testing()
