@@ -9,3 +9,5 @@ foreach(_src ${_benches})
     armtrack::protocol armtrack::core benchmark::benchmark armtrack_warnings)
   target_compile_definitions(${_name} PRIVATE ARMTRACK_SHARED_DATA="${ARMTRACK_SHARED_DATA}")
 endforeach()
+# bench_live runs a live session on the emulated board, wired in as `armtrack demo` does it.
+target_sources(bench_live PRIVATE "${PROJECT_SOURCE_DIR}/src/armtrack/app/emulated_board.cpp")

@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "armtrack/app/emulated_board.hpp"
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/live/live_session.hpp"
 #include "armtrack/live/pose_chain.hpp"
@@ -163,14 +164,14 @@ int main(int argc, char** argv) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("bench-live-" + std::to_string(::getpid()));
   live::LiveSessionSettings s;
-  s.scenario = "rehab-session";
   s.rate_hz = 100.0;
   s.record_dir = dir;
   s.server.port = 0;
   s.server.token = kToken;
   s.server.web_root = live::default_web_root();
   s.server.node_modules = live::default_node_modules();
-  live::LiveSession session(s);
+  app::EmulatedBoard board("rehab-session", 1);
+  live::LiveSession session(s, board);
   session.start();
   // Steady state: the arm tracker replays the buffered start protocol once when calibration
   // completes (≈ 30 s in) — a one-off stall of the processing thread, measured separately.

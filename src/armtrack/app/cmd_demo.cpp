@@ -5,6 +5,7 @@
 // viewer and WebSocket URLs; --open starts a browser. Ctrl-C stops cleanly. The same session
 // machinery as `armtrack serve --emulate` (app/live_options.hpp, live/live_session.hpp).
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/emulated_board.hpp"
 #include "armtrack/app/live_options.hpp"
 
 namespace armtrack::app {
@@ -15,11 +16,15 @@ const Registration reg{
     [](CLI::App& sub) {
       auto o = std::make_shared<LiveOptions>();
       o->any_port_if_busy = true;
-      sub.add_option("--scenario", o->session.scenario, "Scenario the emulated board plays")
+      sub.add_option("--scenario", o->scenario, "Scenario the emulated board plays")
           ->capture_default_str();
-      sub.add_option("--seed", o->session.seed, "Seed of the scenario")->capture_default_str();
+      sub.add_option("--seed", o->seed, "Seed of the scenario")->capture_default_str();
       add_live_options(sub, o);
-      return [o] { return run_live_session(*o, "demo"); };
+      return [o] {
+        return run_live_session(*o, "demo", [o] {
+          return std::make_unique<EmulatedBoard>(o->scenario, o->seed);
+        });
+      };
     }};
 
 }  // namespace

@@ -7,14 +7,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/live/board_link.hpp"
 #include "armtrack/live/live_session.hpp"
 #include "armtrack/live/security.hpp"
 #include "armtrack/live/web_paths.hpp"
@@ -23,6 +26,11 @@ namespace armtrack::app {
 
 struct LiveOptions {
   live::LiveSessionSettings session;
+  // The board: a serial device (serve --port) or the emulated board playing `scenario`.
+  std::string port;
+  std::vector<std::string> segments{"upper_arm", "forearm"};  // sensor ids' segments (--port)
+  std::string scenario = "rehab-session";
+  std::uint64_t seed = 1;
   std::string listen = "127.0.0.1";
   int http_port = 8080;
   std::string token;
@@ -160,11 +168,16 @@ inline void finish_live_options(LiveOptions& o) {
   }
 }
 
-/// Runs a started-to-be session until Ctrl-C (or --seconds); prints the URLs on stdout.
-inline int run_live_session(LiveOptions& o, const char* command) {
+/// Makes the board of the session (after the flags were checked): a serial port or the emulator.
+using MakeBoard = std::function<std::unique_ptr<live::BoardLink>()>;
+
+/// Runs a session on the board `make_board` gives until Ctrl-C (or --seconds); prints the URLs
+/// on stdout.
+inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard& make_board) {
   finish_live_options(o);
+  const std::unique_ptr<live::BoardLink> board = make_board();
   std::optional<live::LiveSession> session_holder;
-  session_holder.emplace(o.session);
+  session_holder.emplace(o.session, *board);
   try {
     session_holder->start();
   } catch (const InputError& e) {
@@ -173,7 +186,7 @@ inline int run_live_session(LiveOptions& o, const char* command) {
     std::fprintf(stderr, "armtrack %s: %s; using a free port instead\n", command, e.what());
     session_holder.reset();
     o.session.server.port = 0;
-    session_holder.emplace(o.session);
+    session_holder.emplace(o.session, *board);
     session_holder->start();
   }
   live::LiveSession& session = *session_holder;

@@ -4,54 +4,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <limits>
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/text_file.hpp"
 #include "armtrack/live/security.hpp"
-#include "armtrack/sim/scenario.hpp"
-#include "armtrack/sim/virtual_device.hpp"
 
 namespace armtrack::live {
 
 namespace {
-
-/// Plays a scenario over and over (a fresh instance, next seed, each round) so that an
-/// emulated session runs until interrupted while every instance sees increasing times only.
-class LoopingScenarioSource final : public sim::BoardSource {
- public:
-  LoopingScenarioSource(std::string name, std::uint64_t seed)
-      : name_(std::move(name)), seed_(seed) {
-    make();
-  }
-  int imu_count() const override { return scenario_->source().imu_count(); }
-  sim::BoardReading sample(double t) override {
-    while (std::isfinite(length_) && t - offset_ >= length_) {
-      offset_ += length_;
-      ++round_;
-      make();
-    }
-    return scenario_->source().sample(t - offset_);
-  }
-  double duration() const override { return std::numeric_limits<double>::infinity(); }
-  const sim::Scenario& scenario() const { return *scenario_; }
-
- private:
-  void make() {
-    sim::ScenarioOptions o;
-    o.seed = seed_ + round_;
-    scenario_ = sim::make_scenario(name_, o);
-    length_ = scenario_->duration();
-    if (!(length_ > 1.0)) length_ = std::numeric_limits<double>::infinity();
-  }
-  std::string name_;
-  std::uint64_t seed_;
-  std::uint64_t round_ = 0;
-  double offset_ = 0.0;
-  double length_ = 0.0;
-  std::unique_ptr<sim::Scenario> scenario_;
-};
 
 class ServerSink final : public FrameSink {
  public:
@@ -70,11 +31,6 @@ std::string utc_stamp() {
 
 }  // namespace
 
-struct LiveSession::Emulator {
-  std::unique_ptr<LoopingScenarioSource> source;
-  std::unique_ptr<sim::VirtualDevice> device;
-};
-
 std::filesystem::path default_record_dir() {
   if (const char* xdg = std::getenv("XDG_DATA_HOME"); xdg && *xdg) {
     return std::filesystem::path(xdg) / "armtrack" / "sessions";
@@ -91,8 +47,8 @@ std::string url_host(const std::string& listen) {
   return listen;
 }
 
-LiveSession::LiveSession(LiveSessionSettings settings)
-    : settings_(std::move(settings)), session_id_(random_token(6)) {}
+LiveSession::LiveSession(LiveSessionSettings settings, BoardLink& board)
+    : settings_(std::move(settings)), board_(board), session_id_(random_token(6)) {}
 
 LiveSession::~LiveSession() {
   stop();
@@ -101,28 +57,11 @@ LiveSession::~LiveSession() {
 void LiveSession::start() {
   // What the board is and how the arm is built.
   PipelineSettings ps;
-  arm::ArmConfig arm_config;
-  if (settings_.port.empty()) {
-    emulator_ = std::make_unique<Emulator>();
-    emulator_->source = std::make_unique<LoopingScenarioSource>(settings_.scenario, settings_.seed);
-    const sim::Scenario& sc = emulator_->source->scenario();
-    if (!settings_.arm_config.empty()) {
-      arm_config = arm::read_arm_config(settings_.arm_config);
-    } else if (!sc.arm_json().empty()) {
-      arm_config = arm::parse_arm_config(sc.arm_json(), "scenario " + settings_.scenario);
-    } else {
-      throw UsageError("scenario '" + settings_.scenario +
-                       "' is not an arm session (no arm.json); choose e.g. rehab-session");
-    }
-    ps.segments = sc.segments();
-    if (settings_.rate_hz <= 0) settings_.rate_hz = sc.rate_hz();
-  } else {
-    if (settings_.arm_config.empty()) {
-      throw UsageError("--arm-config arm.json is required with a real board (--port)");
-    }
-    arm_config = arm::read_arm_config(settings_.arm_config);
-    ps.segments = settings_.segments;
-  }
+  arm::ArmConfig arm_config = settings_.arm_config.empty()
+                                  ? board_.default_arm_config()
+                                  : arm::read_arm_config(settings_.arm_config);
+  ps.segments = board_.segments();
+  if (settings_.rate_hz <= 0) settings_.rate_hz = board_.default_rate_hz();
   if (settings_.rate_hz <= 0) settings_.rate_hz = arm_config.rate_hz;
   if (!(settings_.rate_hz >= 1.0 && settings_.rate_hz <= 819.2)) {
     throw UsageError("the sample rate must be 1..819.2 Hz");
@@ -150,7 +89,7 @@ void LiveSession::start() {
   info.imu_count = acq.imu_count;
   info.upper_arm_length_m = arm_config.upper_arm.length_m;
   info.forearm_length_m = arm_config.forearm.length_m;
-  info.source = settings_.port.empty() ? "emulated:" + settings_.scenario : settings_.port;
+  info.source = board_.name();
   info.filter = "arm-tracker";
   info.session_id = session_id_;
   server_->set_hello(encode_hello_message(info, true));
@@ -169,25 +108,17 @@ void LiveSession::start() {
     sinks.push_back(mqtt_.get());
   }
 
-  if (emulator_) {
-    sim::VirtualDeviceSettings vs;
-    vs.firmware.sample_period_us = period_us;
-    vs.firmware.wire = acq.wire;
-    vs.firmware.imu_count = static_cast<std::uint8_t>(acq.imu_count);
-    vs.firmware.streaming = false;
-    emulator_->device = std::make_unique<sim::VirtualDevice>(*emulator_->source, vs);
-    emulator_->device->start();
-    acq.port = emulator_->device->slave_path();
-  } else {
-    acq.port = settings_.port;
-  }
+  device_path_ = board_.open({period_us, acq.wire, acq.imu_count});
+  board_open_ = true;
+  acq.port = device_path_;
   pipeline_ = std::make_unique<Pipeline>(ps, sinks);
   pipeline_->start();
 }
 
 void LiveSession::stop() {
   if (pipeline_) pipeline_->stop();
-  if (emulator_ && emulator_->device) emulator_->device->stop();
+  if (board_open_) board_.close();
+  board_open_ = false;
   if (server_) server_->stop();
   mqtt_.reset();
 }
@@ -207,8 +138,7 @@ std::string LiveSession::stream_url() const {
 }
 
 std::string LiveSession::device_path() const {
-  if (emulator_ && emulator_->device) return emulator_->device->slave_path();
-  return settings_.port;
+  return device_path_;
 }
 
 std::string LiveSession::status_line() const {

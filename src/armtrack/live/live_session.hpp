@@ -1,15 +1,15 @@
-// A whole live session as `armtrack serve` and `armtrack demo` run it: the source (a serial
-// port, or the emulated board playing a scenario on a pseudo-terminal — then the same serial
-// code reads it), the pipeline with its recording, the HTTP/WebSocket server and the optional
-// OSC and MQTT sinks.
+// A whole live session as `armtrack serve` and `armtrack demo` run it: the board (a BoardLink: a
+// serial port, or the emulated board app/ puts on a pseudo-terminal — the same serial code reads
+// either), the pipeline with its recording, the HTTP/WebSocket server and the optional OSC and
+// MQTT sinks.
 #pragma once
 
-#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "armtrack/live/board_link.hpp"
 #include "armtrack/live/mqtt_sink.hpp"
 #include "armtrack/live/osc_sink.hpp"
 #include "armtrack/live/pipeline.hpp"
@@ -18,16 +18,10 @@
 namespace armtrack::live {
 
 struct LiveSessionSettings {
-  /// Serial device of the board; empty → the emulated board plays `scenario`.
-  std::string port;
-  std::string scenario = "rehab-session";
-  std::uint64_t seed = 1;
-  /// arm.json; empty → the scenario's (emulation) — required with a real port.
+  /// arm.json; empty → the board's own (an emulated scenario's) — required with a real port.
   std::filesystem::path arm_config;
-  /// Sample rate to configure, Hz; 0 → arm.json's rate_hz.
+  /// Sample rate to configure, Hz; 0 → the board's default, then arm.json's rate_hz.
   double rate_hz = 0.0;
-  /// IMU segments by sensor id (a real board; the emulator knows its own).
-  std::vector<std::string> segments{"upper_arm", "forearm"};
   /// Folder of the session recordings (<UTC time>-<session id>.atlog).
   std::filesystem::path record_dir;
   ServerConfig server;
@@ -37,12 +31,13 @@ struct LiveSessionSettings {
 
 class LiveSession {
  public:
-  explicit LiveSession(LiveSessionSettings settings);
+  /// `board` must outlive the session; the session opens it in start() and closes it in stop().
+  LiveSession(LiveSessionSettings settings, BoardLink& board);
   ~LiveSession();
   LiveSession(const LiveSession&) = delete;
   LiveSession& operator=(const LiveSession&) = delete;
 
-  /// Starts server, emulator (if any) and pipeline. Throws InputError/UsageError.
+  /// Starts server, board link and pipeline. Throws InputError/UsageError.
   void start();
   void stop();
 
@@ -51,7 +46,7 @@ class LiveSession {
   std::string viewer_url() const;
   std::string stream_url() const;
   const std::filesystem::path& recording() const { return recording_; }
-  /// Device path the pipeline reads (the pty when emulating).
+  /// Device path the pipeline reads (the pty when emulating; valid after start()).
   std::string device_path() const;
   /// One status line: rate, frames, lost, dropped, viewers, calibration.
   std::string status_line() const;
@@ -62,12 +57,13 @@ class LiveSession {
   Pipeline* pipeline() { return pipeline_.get(); }
 
  private:
-  struct Emulator;
   LiveSessionSettings settings_;
+  BoardLink& board_;
+  std::string device_path_;
+  bool board_open_ = false;
   std::string session_id_;
   std::filesystem::path recording_;
   int imu_count_ = 2;
-  std::unique_ptr<Emulator> emulator_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<FrameSink> ws_sink_;
   std::unique_ptr<OscSink> osc_;
