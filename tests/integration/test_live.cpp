@@ -20,6 +20,7 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/live/pose_chain.hpp"
+#include "armtrack/live/server.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "testing.hpp"
@@ -257,6 +258,29 @@ TEST(LiveServe, RefusesRequestsWithoutTheToken) {
   }
   EXPECT_EQ(serve.interrupt(), 0) << serve.output();
   EXPECT_NE(serve.output().find("refused GET"), std::string::npos) << serve.output();
+}
+
+TEST(LiveDemo, TakesAFreePortWhenItsPortIsInUse) {
+  live::ServerConfig busy_cfg;
+  busy_cfg.port = 0;
+  live::Server busy(busy_cfg);
+  const std::string busy_port = std::to_string(busy.port());
+  testing::TempDir dir;
+  Process demo({"demo", "--http-port", busy_port, "--token", kToken, "--record-dir",
+                (dir / "rec").string(), "--seconds", "30"});
+  const auto m = demo.wait_for(std::regex(R"(viewer: http://127\.0\.0\.1:(\d+)/\?token=)"), 30s);
+  ASSERT_FALSE(m.empty()) << demo.output();
+  EXPECT_NE(m[1].str(), busy_port);
+  EXPECT_NE(demo.output().find("cannot listen on 127.0.0.1:" + busy_port), std::string::npos)
+      << demo.output();
+  EXPECT_NE(demo.output().find("using a free port instead"), std::string::npos) << demo.output();
+  EXPECT_EQ(demo.interrupt(), 0) << demo.output();
+  // serve does not: the port it was given is the one its clients expect.
+  const auto r = testing::run_armtrack("serve --emulate --http-port " + busy_port +
+                                       " --record-dir " + (dir / "rec").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot listen on 127.0.0.1:" + busy_port), std::string::npos)
+      << r.output;
 }
 
 TEST(LiveServe, BadUsageExitsTwo) {

@@ -206,6 +206,13 @@ TEST_F(ServerTest, StalledViewerDoesNotDelayTheOthers) {
   EXPECT_GT(s.stats().messages_dropped, 0u) << "the stalled viewer should have lost frames";
 }
 
+TEST_F(ServerTest, APortInUseIsAListenError) {
+  Server first(config());
+  ServerConfig cfg = config();
+  cfg.port = first.port();
+  EXPECT_THROW(Server second(cfg), ListenError);
+}
+
 TEST_F(ServerTest, ServesWssWithAGivenCertificate) {
   const auto key = dir_.path() / "key.pem";
   const auto cert = dir_.path() / "cert.pem";

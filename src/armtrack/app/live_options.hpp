@@ -180,9 +180,8 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   session_holder.emplace(o.session, *board);
   try {
     session_holder->start();
-  } catch (const InputError& e) {
-    const bool busy = std::string(e.what()).find("cannot listen") != std::string::npos;
-    if (!o.any_port_if_busy || !busy) throw;
+  } catch (const live::ListenError& e) {
+    if (!o.any_port_if_busy) throw;
     std::fprintf(stderr, "armtrack %s: %s; using a free port instead\n", command, e.what());
     session_holder.reset();
     o.session.server.port = 0;

@@ -595,7 +595,7 @@ Server::Server(ServerConfig config) : impl_(std::make_shared<Impl>()) {
   if (!ec) s.acceptor.set_option(net::socket_base::reuse_address(true), ec);
   if (!ec) s.acceptor.bind(endpoint, ec);
   if (!ec) s.acceptor.listen(net::socket_base::max_listen_connections, ec);
-  if (ec) throw InputError("cannot listen on " + where + ": " + ec.message());
+  if (ec) throw ListenError("cannot listen on " + where + ": " + ec.message());
   s.do_accept();
   s.thread = std::thread([&s] {
     s.io_tid = static_cast<long>(::syscall(SYS_gettid));

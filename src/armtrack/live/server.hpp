@@ -17,7 +17,15 @@
 #include <string>
 #include <vector>
 
+#include "armtrack/core/error.hpp"
+
 namespace armtrack::live {
+
+/// The server cannot bind or listen on its address and port (in use, not permitted, …).
+class ListenError : public InputError {
+ public:
+  using InputError::InputError;
+};
 
 struct ServerConfig {
   /// Address to bind. Anything but a loopback address exposes the server to the network.
@@ -63,8 +71,8 @@ struct ServerStats {
 
 class Server {
  public:
-  /// Binds and starts serving on its own I/O thread; throws InputError when the address is in
-  /// use, the certificate cannot be read, etc.
+  /// Binds and starts serving on its own I/O thread; throws ListenError when the address and
+  /// port cannot be bound, InputError when the certificate cannot be read, etc.
   explicit Server(ServerConfig config);
   ~Server();
   Server(const Server&) = delete;
