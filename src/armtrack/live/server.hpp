@@ -1,6 +1,6 @@
 // The HTTP + WebSocket sink: serves the viewer (web/ and its three.js / uPlot libraries from
 // node_modules) and streams JSON messages to every connected client. Boost.Beast lives only in
-// server.cpp; this header is cheap to include.
+// server*.cpp and server_impl.hpp; this header is cheap to include.
 //
 // Security model (docs/streaming.md): binds 127.0.0.1 unless told otherwise; every HTTP request
 // and every WebSocket handshake must carry the access token (query `token=`, header
@@ -94,7 +94,7 @@ class Server {
   /// Closes every connection (WebSocket close frame "going away") and stops the I/O thread.
   void stop();
 
-  struct Impl;  ///< implementation (server.cpp); public only so its sessions can name it
+  struct Impl;  ///< implementation (server_impl.hpp); public only so its sessions can name it
 
  private:
   std::shared_ptr<Impl> impl_;

@@ -1,0 +1,236 @@
+// One HTTP connection of the live server: reads requests (size and time limits), checks the
+// access token and, for a WebSocket upgrade, the Origin; answers with the viewer's static files
+// or hands the connection to a stream session. Every refusal costs a log line, never the process.
+#include "armtrack/live/server_impl.hpp"  // first: it configures Beast
+
+#include <algorithm>
+#include <boost/beast/websocket.hpp>
+
+#include "armtrack/live/security.hpp"
+
+namespace armtrack::live {
+
+namespace websocket = beast::websocket;
+
+namespace {
+
+constexpr const char* kTokenCookie = "armtrack_token";
+
+
+template <class Stream>
+class HttpSession final : public Session, public std::enable_shared_from_this<HttpSession<Stream>> {
+ public:
+  HttpSession(Server::Impl& impl, Stream&& stream, std::string peer)
+      : impl_(impl), stream_(std::move(stream)), peer_(std::move(peer)) {
+    impl_.sessions.insert(this);
+  }
+  ~HttpSession() override { impl_.sessions.erase(this); }
+
+  void run() {
+    if constexpr (kIsTls<Stream>) {
+      beast::get_lowest_layer(stream_).expires_after(impl_.cfg.request_timeout);
+      stream_.async_handshake(
+          ssl::stream_base::server, [self = this->shared_from_this()](beast::error_code ec) {
+            if (ec) {
+              self->impl_.log("TLS handshake with " + self->peer_ + " failed: " + ec.message());
+              return;
+            }
+            self->do_read();
+          });
+    } else {
+      do_read();
+    }
+  }
+
+  void shutdown() override {
+    beast::error_code ignored;
+    beast::get_lowest_layer(stream_).socket().close(ignored);
+  }
+
+ private:
+  using Request = HttpRequest;
+  using Response = http::response<http::string_body>;
+
+  void do_read() {
+    parser_.emplace();
+    parser_->header_limit(impl_.cfg.max_header_bytes);
+    parser_->body_limit(16 * 1024);
+    beast::get_lowest_layer(stream_).expires_after(impl_.cfg.request_timeout);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+                       self->on_read(ec);
+                     });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == net::error::connection_reset ||
+        ec == net::error::operation_aborted) {
+      return close();
+    }
+    if (ec == beast::error::timeout) {
+      impl_.log("closed connection from " + peer_ + ": no complete request within " +
+                std::to_string(impl_.cfg.request_timeout.count()) + " ms");
+      return close();
+    }
+    if (ec == ssl::error::stream_truncated) return close();
+    if (ec) {
+      ++impl_.refused;
+      const bool too_big = ec == http::error::header_limit || ec == http::error::body_limit ||
+                           ec == http::error::buffer_overflow;
+      impl_.log("bad request from " + peer_ + ": " + ec.message());
+      Request dummy;
+      dummy.version(11);
+      return send(error_response(dummy,
+                                 too_big ? http::status::request_header_fields_too_large
+                                         : http::status::bad_request,
+                                 too_big ? "request too large" : "malformed request"),
+                  /*close_after=*/true);
+    }
+    handle(parser_->release());
+  }
+
+  Response error_response(const Request& req, http::status status, std::string text) {
+    Response res{status, req.version()};
+    res.set(http::field::server, "armtrack");
+    res.set(http::field::content_type, "text/plain; charset=utf-8");
+    res.set(http::field::cache_control, "no-store");
+    res.body() = std::move(text) + "\n";
+    res.prepare_payload();
+    return res;
+  }
+
+  void refuse(const Request& req, http::status status, const std::string& why,
+              const std::string& text) {
+    ++impl_.refused;
+    impl_.log("refused " + std::string(req.method_string()) + " from " + peer_ + ": " + why);
+    send(error_response(req, status, text), /*close_after=*/true);
+  }
+
+  /// The token of the request, from the query, an Authorization header or the cookie.
+  std::optional<std::string> request_token(const Request& req, bool& from_query) const {
+    from_query = false;
+    if (auto q = query_parameter(req.target(), "token")) {
+      from_query = true;
+      return q;
+    }
+    const auto auth = req[http::field::authorization];
+    if (auth.starts_with("Bearer ")) return std::string(auth.substr(7));
+    if (auto c = cookie_value(req[http::field::cookie], kTokenCookie)) return c;
+    return std::nullopt;
+  }
+
+  bool origin_allowed(const Request& req) const {
+    const auto origin = req[http::field::origin];
+    if (origin.empty()) return true;  // not a browser; the token is the check
+    const std::string own =
+        std::string(kIsTls<Stream> ? "https://" : "http://") + std::string(req[http::field::host]);
+    if (origin == own) return true;
+    for (const auto& allowed : impl_.cfg.allowed_origins) {
+      if (origin == allowed) return true;
+    }
+    return false;
+  }
+
+  void handle(Request req) {
+    const auto path = safe_request_path(req.target());
+    if (!path) return refuse(req, http::status::bad_request, "unsafe path", "bad path");
+    bool from_query = false;
+    const auto token = request_token(req, from_query);
+    if (!impl_.cfg.token.empty() && (!token || !secrets_equal(*token, impl_.cfg.token))) {
+      return refuse(req, http::status::unauthorized,
+                    std::string(token ? "wrong" : "no") + " access token for " + *path,
+                    "access token required (open the URL armtrack printed at start)");
+    }
+    if (websocket::is_upgrade(req)) {
+      if (*path != "/stream")
+        return refuse(req, http::status::not_found, "no stream at " + *path, "not found");
+      if (!origin_allowed(req)) {
+        return refuse(req, http::status::forbidden,
+                      "WebSocket from foreign origin " + std::string(req[http::field::origin]),
+                      "origin not allowed");
+      }
+      unsigned decimate = 1;
+      if (auto d = query_parameter(req.target(), "decimate")) {
+        try {
+          decimate = static_cast<unsigned>(std::clamp(std::stoi(*d), 1, 1000));
+        } catch (const std::exception&) {
+          return refuse(req, http::status::bad_request, "bad decimate",
+                        "decimate: integer 1..1000");
+        }
+      }
+      beast::get_lowest_layer(stream_).expires_never();
+      start_stream_session(impl_, std::move(stream_), peer_, decimate, std::move(req));
+      return;
+    }
+    if (req.method() != http::verb::get && req.method() != http::verb::head) {
+      return refuse(req, http::status::method_not_allowed, "method not allowed",
+                    "only GET and HEAD");
+    }
+    auto file = impl_.files.find(*path);
+    if (!file) {
+      ++impl_.refused;
+      impl_.log("not found: " + *path + " (from " + peer_ + ")");
+      return send(error_response(req, http::status::not_found, "not found"), false);
+    }
+    Response res{http::status::ok, req.version()};
+    res.set(http::field::server, "armtrack");
+    res.set(http::field::content_type, file->content_type);
+    res.set(http::field::cache_control, "no-store");
+    res.set("X-Content-Type-Options", "nosniff");
+    res.set("Referrer-Policy", "no-referrer");
+    res.set("Content-Security-Policy",
+            "default-src 'self'; connect-src 'self' ws: wss:; img-src 'self' data:; "
+            "style-src 'self' 'unsafe-inline'; frame-ancestors 'none'");
+    if (from_query && !impl_.cfg.token.empty()) {
+      res.set(http::field::set_cookie, std::string(kTokenCookie) + "=" + impl_.cfg.token +
+                                           "; Path=/; HttpOnly; SameSite=Strict" +
+                                           (kIsTls<Stream> ? "; Secure" : ""));
+    }
+    res.keep_alive(req.keep_alive());
+    if (req.method() == http::verb::head) {
+      res.content_length(file->body.size());
+    } else {
+      res.body() = std::move(file->body);
+      res.prepare_payload();
+    }
+    send(std::move(res), !req.keep_alive());
+  }
+
+  void send(Response res, bool close_after) {
+    auto shared = std::make_shared<Response>(std::move(res));
+    http::async_write(
+        stream_, *shared,
+        [self = this->shared_from_this(), shared, close_after](beast::error_code ec, std::size_t) {
+          if (ec || close_after) return self->close();
+          self->do_read();
+        });
+  }
+
+  void close() {
+    beast::error_code ignored;
+    if constexpr (kIsTls<Stream>) {
+      beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(1));
+      stream_.async_shutdown([self = this->shared_from_this()](beast::error_code) {});
+    } else {
+      stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    }
+  }
+
+  Server::Impl& impl_;
+  Stream stream_;
+  std::string peer_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+};
+
+}  // namespace
+
+template <class Stream>
+void start_http_session(Server::Impl& impl, Stream stream, std::string peer) {
+  std::make_shared<HttpSession<Stream>>(impl, std::move(stream), std::move(peer))->run();
+}
+
+template void start_http_session<PlainStream>(Server::Impl&, PlainStream, std::string);
+template void start_http_session<TlsStream>(Server::Impl&, TlsStream, std::string);
+
+}  // namespace armtrack::live
