@@ -145,24 +145,27 @@ bool set_param(const std::string& kv) {
   if (eq == std::string::npos) return false;
   const std::string k = kv.substr(0, eq);
   const double v = std::atof(kv.c_str() + eq + 1);
+  using P = arm::ArmTrackerParams;
+  using E = arm::TwoSegmentEkfParams;
   struct F {
     const char* name;
-    double arm::ArmTrackerParams::*field;
+    double P::*field;  // a field of ArmTrackerParams, or of its `ekf` when null
+    double E::*ekf_field;
   };
-  static const F fields[] = {{"gyro_noise", &arm::ArmTrackerParams::gyro_noise},
-                             {"acc_noise", &arm::ArmTrackerParams::acc_noise},
-                             {"gyro_bias_walk", &arm::ArmTrackerParams::gyro_bias_walk},
-                             {"gyro_scale_init", &arm::ArmTrackerParams::gyro_scale_init},
-                             {"gyro_scale_walk", &arm::ArmTrackerParams::gyro_scale_walk},
-                             {"acc_bias_walk", &arm::ArmTrackerParams::acc_bias_walk},
-                             {"acc_model_rel", &arm::ArmTrackerParams::acc_model_rel},
-                             {"acc_model_floor", &arm::ArmTrackerParams::acc_model_floor},
-                             {"hinge_sigma", &arm::ArmTrackerParams::hinge_sigma},
-                             {"rest_gyro_threshold", &arm::ArmTrackerParams::rest_gyro_threshold},
-                             {"rest_window_s", &arm::ArmTrackerParams::rest_window_s}};
+  static const F fields[] = {{"gyro_noise", nullptr, &E::gyro_noise},
+                             {"acc_noise", nullptr, &E::acc_noise},
+                             {"gyro_bias_walk", nullptr, &E::gyro_bias_walk},
+                             {"gyro_scale_init", &P::gyro_scale_init, nullptr},
+                             {"gyro_scale_walk", nullptr, &E::gyro_scale_walk},
+                             {"acc_bias_walk", nullptr, &E::acc_bias_walk},
+                             {"acc_model_rel", nullptr, &E::acc_model_rel},
+                             {"acc_model_floor", nullptr, &E::acc_model_floor},
+                             {"hinge_sigma", nullptr, &E::hinge_sigma},
+                             {"rest_gyro_threshold", &P::rest_gyro_threshold, nullptr},
+                             {"rest_window_s", &P::rest_window_s, nullptr}};
   for (const F& f : fields) {
     if (k == f.name) {
-      g_params.*(f.field) = v;
+      (f.field ? g_params.*(f.field) : g_params.ekf.*(f.ekf_field)) = v;
       return true;
     }
   }

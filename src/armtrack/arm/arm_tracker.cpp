@@ -12,19 +12,28 @@
 namespace armtrack::arm {
 namespace {
 
+/// Half-width of the centred derivative that gives the filter each sample's angular
+/// acceleration, samples: ±3 (wider smooths more but delays the pose more).
+constexpr int kAlphaHalf = 3;
+/// Σ j² over j = −kAlphaHalf … kAlphaHalf, the denominator of that least-squares slope.
+constexpr double kAlphaSumJ2 = kAlphaHalf * (kAlphaHalf + 1) * (2 * kAlphaHalf + 1) / 3;
+/// 1σ of a sensor position from arm.json ("sensor_position_m" measured to the centimetre), m.
+constexpr double kSensorPositionSigmaMeasured = 0.02;
+/// 1σ of the default position (half-way down the bone, 4 cm off it, a guess) when arm.json gives
+/// none, m.
+constexpr double kSensorPositionSigmaDefaultUpperArm = 0.06;
+constexpr double kSensorPositionSigmaDefaultForearm = 0.08;
+/// g of the accelerometer-bias → N-pose tilt conversion (σ_tilt = σ_bias / g), m/s²; rounded,
+/// the value the filter was tuned with.
+constexpr double kTiltGravity = 9.81;
+/// Floor of the N-pose tilt σ, rad, for an accelerometer with (nearly) no bias uncertainty.
+constexpr double kTiltSigmaMin = 0.01;
+
 TwoSegmentEkfParams ekf_params(const ArmConfig& c, const ArmTrackerParams& p) {
-  TwoSegmentEkfParams e;
+  TwoSegmentEkfParams e = p.ekf;
   e.rate_hz = c.rate_hz;
-  e.gyro_noise = p.gyro_noise;
-  e.acc_noise = p.acc_noise;
-  e.gyro_bias_walk = p.gyro_bias_walk;
-  e.gyro_scale_walk = p.gyro_scale_walk;
-  e.acc_bias_walk = p.acc_bias_walk;
-  e.acc_model_rel = p.acc_model_rel;
-  e.acc_model_floor = p.acc_model_floor;
-  e.hinge_sigma = p.hinge_sigma;
   // The centred derivative over ±3 samples averages the white gyro noise: σ_α = σ_ω/(√28·Δt).
-  e.alpha_sigma = p.gyro_noise * std::sqrt(c.rate_hz) * c.rate_hz / std::sqrt(28.0);
+  e.alpha_sigma = p.ekf.gyro_noise * std::sqrt(c.rate_hz) * c.rate_hz / std::sqrt(kAlphaSumJ2);
   return e;
 }
 
@@ -38,6 +47,7 @@ struct ArmTracker::Impl {
         ekf(ekf_params(c, p)),
         rest{RestDetector(tracking_rest_params(p), c.rate_hz),
              RestDetector(tracking_rest_params(p), c.rate_hz)},
+        // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
         hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
     reset_pose();
@@ -55,10 +65,13 @@ struct ArmTracker::Impl {
     in.mounting = {Quat(r.upper_arm_mounting), Quat(r.forearm_mounting)};
     in.gyro_bias = {r.upper_arm_gyro_bias, r.forearm_gyro_bias};
     in.sensor_position = {config.upper_arm.sensor_position_m, config.forearm.sensor_position_m};
-    in.sensor_position_sigma = {config.upper_arm.has_sensor_position ? 0.02 : 0.06,
-                                config.forearm.has_sensor_position ? 0.02 : 0.08};
+    in.sensor_position_sigma = {
+        config.upper_arm.has_sensor_position ? kSensorPositionSigmaMeasured
+                                             : kSensorPositionSigmaDefaultUpperArm,
+        config.forearm.has_sensor_position ? kSensorPositionSigmaMeasured
+                                           : kSensorPositionSigmaDefaultForearm};
     in.length = {config.upper_arm.length_m, config.forearm.length_m};
-    in.tilt_sigma = std::max(0.01, params.acc_bias_init / 9.81);
+    in.tilt_sigma = std::max(kTiltSigmaMin, params.acc_bias_init / kTiltGravity);
     in.heading_sigma = params.mounting_heading_init;
     in.gyro_bias_sigma = params.gyro_bias_init;
     in.acc_bias_sigma = params.acc_bias_init;
@@ -161,8 +174,7 @@ struct ArmTracker::Impl {
   StartProtocolCalibrator calibrator;
   TwoSegmentEkf ekf;
   std::array<RestDetector, 2> rest;
-  static constexpr int kAlphaHalf = 3;  // centred derivative over ±3 samples
-  std::deque<TwoImuSample> delayed;     // the last delay + kAlphaHalf samples
+  std::deque<TwoImuSample> delayed;  // the last delay + kAlphaHalf samples
   std::size_t delay;
   std::array<Vec3, 2> fed_gyr{};
   HookOpening hook;

@@ -19,33 +19,28 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/arm_pose.hpp"
+#include "armtrack/arm/two_segment_ekf.hpp"
 #include "armtrack/core/sample.hpp"
 
 namespace armtrack::arm {
 
 /// Tuning of ArmTracker. Defaults model the thesis' ADIS16350 (Tables 4.6, 4.9) on a real arm.
 struct ArmTrackerParams {
-  double gyro_noise = 0.002;      ///< gyro white noise density, rad/s/√Hz (0.115 °/√s)
-  double acc_noise = 0.0006;      ///< accelerometer white noise density, m/s²/√Hz (3 mm/s/√s)
-  double gyro_bias_walk = 2e-5;   ///< gyro bias random walk, rad/s/√s
-  double acc_bias_walk = 2e-4;    ///< accelerometer bias random walk, m/s²/√s
+  /// The two-segment filter's noise model (gyro/accelerometer noise and bias walks, model errors,
+  /// hinge σ). Its `rate_hz` and `alpha_sigma` are not used: the tracker sets them from arm.json's
+  /// rate and from the gyro noise its centred derivative averages.
+  TwoSegmentEkfParams ekf;
   double gyro_bias_init = 0.003;  ///< σ of the gyro bias left after the still N-pose, rad/s
   double acc_bias_init = 0.5;     ///< σ of the power-up accelerometer bias, m/s²
   /// σ of each gyro axis' scale-factor error, − (estimated in motion; 1 %: the order of a MEMS
   /// gyro's sensitivity tolerance over temperature, the ADIS16350 class included).
   double gyro_scale_init = 0.01;
-  double gyro_scale_walk = 1e-6;        ///< gyro scale-factor random walk, 1/√s
   double mounting_heading_init = 0.05;  ///< σ of the calibrated hinge/forward axes, rad
-  /// Accelerometer model error: σ added per m/s² of predicted kinematic acceleration (lever arm
-  /// and soft-tissue uncertainty), and a floor for vibration and model mismatch, m/s².
-  double acc_model_rel = 0.15;
-  double acc_model_floor = 0.05;
-  double hinge_sigma = 0.01;           ///< σ of the hinge constraint (hinge ⊥ forearm axis), rad
-  double rest_gyro_threshold = 0.035;  ///< rest: mean |ω| over the window below this, rad/s
-  double rest_acc_threshold = 0.15;    ///< rest: accelerometer std over the window below, m/s²
-  double rest_window_s = 0.5;          ///< rest detector window (centred on the sample), s
-  double still_npose_min_s = 3.0;      ///< shortest still N-pose accepted at the start, s
-  double calibration_rest_s = 1.2;     ///< rest after the shoulder cycles that ends calibration, s
+  double rest_gyro_threshold = 0.035;   ///< rest: mean |ω| over the window below this, rad/s
+  double rest_acc_threshold = 0.15;     ///< rest: accelerometer std over the window below, m/s²
+  double rest_window_s = 0.5;           ///< rest detector window (centred on the sample), s
+  double still_npose_min_s = 3.0;       ///< shortest still N-pose accepted at the start, s
+  double calibration_rest_s = 1.2;      ///< rest after the shoulder cycles that ends calibration, s
 };
 
 /// What the start protocol measured.

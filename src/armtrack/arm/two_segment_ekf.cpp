@@ -10,6 +10,11 @@ namespace {
 
 constexpr double kG = units::kStandardGravity;
 
+/// Outlier gate of an M-dimensional update: the normalised innovation squared (χ² with M degrees
+/// of freedom, mean M) above kGatePerDim·M + kGateOffset is a knock or a slipped strap, not noise.
+constexpr double kGatePerDim = 9.0;
+constexpr double kGateOffset = 25.0;
+
 Eigen::Matrix3d skew(const Vec3& v) {
   Eigen::Matrix3d m;
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
@@ -201,7 +206,7 @@ void TwoSegmentEkf::correct(const Eigen::Matrix<double, M, 1>& y,
   // Gate gross outliers (a knock on the sensor, a slipped strap): scale R up instead of trusting.
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt0(S);
   const double nis = y.dot(llt0.solve(y));
-  const double gate = 9.0 * M + 25.0;
+  const double gate = kGatePerDim * M + kGateOffset;
   Eigen::Matrix<double, M, M> Rg = R;
   if (nis > gate) {
     Rg *= nis / gate;

@@ -34,16 +34,19 @@
 
 namespace armtrack::arm {
 
+/// Noise model of the filter. Defaults model the thesis' ADIS16350 (Tables 4.6, 4.9) on a real arm.
 struct TwoSegmentEkfParams {
   double rate_hz = 96.34;         ///< sample rate, Hz
-  double gyro_noise = 0.002;      ///< rad/s/√Hz
-  double acc_noise = 0.0006;      ///< m/s²/√Hz
-  double gyro_bias_walk = 2e-5;   ///< rad/s/√s
+  double gyro_noise = 0.002;      ///< gyro white noise density, rad/s/√Hz (0.115 °/√s)
+  double acc_noise = 0.0006;      ///< accelerometer white noise density, m/s²/√Hz (3 mm/s/√s)
+  double gyro_bias_walk = 2e-5;   ///< gyro bias random walk, rad/s/√s
   double gyro_scale_walk = 1e-6;  ///< gyro scale-factor random walk, 1/√s (slow thermal change)
-  double acc_bias_walk = 2e-4;    ///< m/s²/√s
-  double acc_model_rel = 0.15;    ///< σ per m/s² of predicted kinematic acceleration
-  double acc_model_floor = 0.05;  ///< m/s²
-  double hinge_sigma = 0.01;      ///< rad
+  double acc_bias_walk = 2e-4;    ///< accelerometer bias random walk, m/s²/√s
+  /// Accelerometer model error: σ added per m/s² of predicted kinematic acceleration (lever arm
+  /// and soft-tissue uncertainty), and a floor for vibration and model mismatch, m/s².
+  double acc_model_rel = 0.15;
+  double acc_model_floor = 0.05;
+  double hinge_sigma = 0.01;  ///< σ of the hinge constraint (hinge ⊥ forearm axis), rad
   /// Hold the orientation at samples flagged as rest (the caller's rest flag must be centred,
   /// i.e. quiet on both sides of the sample; ArmTracker's is).
   bool hold_at_rest = true;
