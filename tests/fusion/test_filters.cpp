@@ -6,9 +6,9 @@
 
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/units.hpp"
+#include "armtrack/fusion/armtrack_filter.hpp"
 #include "armtrack/fusion/batch.hpp"
 #include "armtrack/fusion/orientation_filter.hpp"
-#include "armtrack/fusion/vqf.hpp"
 #include "fusion/fusion_testing.hpp"
 
 namespace armtrack::fusion {

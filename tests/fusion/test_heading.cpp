@@ -1,4 +1,4 @@
-// The adaptive heading correction of armtrack's filter (heading_kf, docs/orientation.md): a
+// The adaptive heading correction of armtrack's filter (heading_kf.hpp, docs/orientation.md): a
 // constant heading offset converges, a sub-threshold field disturbance pulls the heading less than
 // with the fixed-gain correction, the magnetometer delay is learned, and a motion-induced heading
 // drift is learned by the drift-rate state.
@@ -8,7 +8,7 @@
 #include <deque>
 
 #include "armtrack/core/units.hpp"
-#include "armtrack/fusion/vqf.hpp"
+#include "armtrack/fusion/armtrack_filter.hpp"
 #include "fusion/fusion_testing.hpp"
 
 namespace armtrack::fusion {
@@ -81,7 +81,7 @@ double disturbance_pull_deg(const VqfParams& p) {
 TEST(Heading, GainTimeConstantDoesNotDependOnTheSampleRate) {
   // The field turns by 10° about the vertical at 30 s (norm and dip unchanged: not a detected
   // disturbance); the heading follows the magnetometer. Time for the remaining offset to fall to
-  // 1/e at 50 Hz vs 400 Hz: equal with heading_mag_ref_rate_hz, √8 apart with per-sample variance.
+  // 1/e at 50 Hz vs 400 Hz: equal with heading.mag_ref_rate_hz, √8 apart with per-sample variance.
   const double turn = deg_to_rad(10.0);
   const auto turned = [&](double t) {
     return t < 30.0 ? kField : Vec3(about(Vec3::UnitZ(), turn) * kField);
@@ -109,7 +109,7 @@ TEST(Heading, GainTimeConstantDoesNotDependOnTheSampleRate) {
   EXPECT_GT(a, 1.0);
   EXPECT_LT(a, 30.0);
   VqfParams per_sample = scaled;
-  per_sample.heading_mag_ref_rate_hz = 0;
+  per_sample.heading.mag_ref_rate_hz = 0;
   const double c = t63(per_sample, 50.0), d = t63(per_sample, 400.0);
   EXPECT_GT(c / d, 2.0) << c << " s vs " << d << " s";
 }
@@ -117,7 +117,7 @@ TEST(Heading, GainTimeConstantDoesNotDependOnTheSampleRate) {
 TEST(Heading, SubThresholdDisturbancePullsLessThanFixedGain) {
   const double adaptive = disturbance_pull_deg(armtrack_params());
   VqfParams fixed = armtrack_params();
-  fixed.heading_dist_gain = 0;  // the same filter without the disturbance evidence in R
+  fixed.heading.dist_gain = 0;  // the same filter without the disturbance evidence in R
   const double plain = disturbance_pull_deg(fixed);
   const double vqf = disturbance_pull_deg(vqf_params());
   EXPECT_LT(adaptive, 6.0);
@@ -131,7 +131,7 @@ TEST(Heading, MagnetometerDelayIsLearned) {
   const HeadingRun r = run(f, 120.0, kConstField, kNoGyrErr, 4, 60.0);
   EXPECT_NEAR(f.mag_delay(), 0.020, 0.004);
   VqfParams p = armtrack_params();
-  p.mag_delay_est = false;
+  p.mag_delay.estimate = false;
   Vqf g(p, kRate);
   const HeadingRun uncompensated = run(g, 120.0, kConstField, kNoGyrErr, 4, 60.0);
   EXPECT_LT(r.max_heading_err_deg, 0.5 * uncompensated.max_heading_err_deg);
@@ -145,15 +145,15 @@ TEST(Heading, MotionInducedDriftIsLearned) {
   const auto err = [](double) { return Vec3(0.0, 0.0, deg_to_rad(0.1)); };
   VqfParams p = armtrack_params();
   p.rest_bias_est = p.motion_bias_est = false;  // the bias estimator would otherwise take it
-  p.mag_delay_est = false;
-  p.heading_rw_dps = 0.02;
-  p.heading_drift_rw = 0.002;  // off in armtrack_params()
-  p.heading_drift_tau = 10.0;
+  p.mag_delay.estimate = false;
+  p.heading.rw_dps = 0.02;
+  p.heading.drift_rw = 0.002;  // off in armtrack_params()
+  p.heading.drift_tau = 10.0;
   Vqf f(p, kRate);
   const HeadingRun with_drift = run(f, 120.0, kConstField, err, 0, 60.0);
   EXPECT_GT(rad_to_deg(f.heading_drift()), 0.01);
   EXPECT_LT(rad_to_deg(f.heading_drift()), 0.1);
-  p.heading_drift_rw = 0;
+  p.heading.drift_rw = 0;
   Vqf g(p, kRate);
   const HeadingRun without = run(g, 120.0, kConstField, err, 0, 60.0);
   EXPECT_LT(with_drift.max_heading_err_deg, 0.8 * without.max_heading_err_deg);

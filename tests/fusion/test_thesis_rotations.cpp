@@ -13,8 +13,8 @@
 #include <string>
 
 #include "armtrack/core/units.hpp"
+#include "armtrack/fusion/armtrack_filter.hpp"
 #include "armtrack/fusion/offline_smoother.hpp"
-#include "armtrack/fusion/vqf.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "orientation_error.hpp"
 

@@ -1,9 +1,9 @@
 #include <memory>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/fusion/armtrack_filter.hpp"
 #include "armtrack/fusion/classic_filters.hpp"
 #include "armtrack/fusion/orientation_filter.hpp"
-#include "armtrack/fusion/vqf.hpp"
 
 namespace armtrack::fusion {
 

@@ -14,7 +14,7 @@ struct BiasTrack {
   std::vector<Vec3> bias, scale;
   std::vector<Eigen::Matrix3d> cov, scale_cov;
   std::vector<Quat> quat;           ///< the online estimate (kept for the heading of 9-D runs)
-  std::vector<double> heading_var;  ///< rad², its heading variance (heading_kf), else empty
+  std::vector<double> heading_var;  ///< rad², its heading variance (heading.enabled), else empty
 };
 
 /// Runs the online filter over the series (backwards with negated gyro when `reverse`), recording
@@ -27,7 +27,7 @@ BiasTrack bias_pass(const VqfParams& p, const ImuSeries& s, bool use_mag, bool r
   out.scale.resize(n);
   out.scale_cov.resize(n);
   out.quat.resize(n);
-  if (p.heading_kf && use_mag) out.heading_var.resize(n);
+  if (p.heading.enabled && use_mag) out.heading_var.resize(n);
   Vqf f(p, s.rate_hz);
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t i = reverse ? n - 1 - k : k;
@@ -87,7 +87,7 @@ std::vector<V> weighted_two_sided(const std::vector<V>& x, const std::vector<dou
 
 VqfParams smoother_online_params() {
   VqfParams p = armtrack_params();
-  p.heading_rw_dps = 0.006;
+  p.heading.rw_dps = 0.006;
   return p;
 }
 
@@ -129,7 +129,7 @@ BatchResult smooth(const SmootherParams& p, const ImuSeries& s, bool use_mag_in,
     const Eigen::Matrix3d inf_b = pb.inverse();
     return Vec3((inf_f + inf_b).ldlt().solve(inf_f * xf + inf_b * xb));
   };
-  const bool scale = p.online.gyro_scale_est;
+  const bool scale = p.online.gyro_scale.enabled;
   std::vector<Vec3> gyro_scale(n, Vec3::Zero());
   for (std::size_t i = 0; i < n; ++i) {
     out.gyro_bias[i] = fuse(fwd.bias[i], fwd.cov[i], bwd.bias[i], bwd.cov[i]);

@@ -9,20 +9,20 @@
 //    (forward and backward). The shortest rotation taking the result to +z corrects each sample.
 // 4. Heading (with magnetometer): the heading offset of the forward and backward online passes
 //    (with their magnetic-disturbance rejection) relative to the smoothed 6-D estimate, weighted by
-//    each pass's inverse heading variance (heading_kf) or convergence time, and averaged with a
-//    two-sided exponential window.
+//    each pass's inverse heading variance (heading.enabled) or convergence time, and averaged with
+//    a two-sided exponential window.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "armtrack/fusion/armtrack_filter.hpp"
 #include "armtrack/fusion/batch.hpp"
-#include "armtrack/fusion/vqf.hpp"
 
 namespace armtrack::fusion {
 
 /// The online filter of the two passes: armtrack_params() with a slower heading correction
-/// (heading_rw_dps 0.006 °/√s, ≈ τ 30 s) — the two-sided average removes the lag that the faster
+/// (heading.rw_dps 0.006 °/√s, ≈ τ 30 s) — the two-sided average removes the lag that the faster
 /// gain is there to reduce online, and keeps more of the averaging.
 VqfParams smoother_online_params();
 

@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "armtrack/core/units.hpp"
 
 namespace armtrack::fusion {
-namespace {
 
 using units::deg_to_rad;
 
@@ -17,128 +15,49 @@ double wrap_pi(double a) {
   return a;
 }
 
-/// Exact quaternion of a gyro step; series for the small angles of normal sample rates.
-Quat gyro_step(const Vec3& w, double ts) {
-  const double n2 = w.squaredNorm();
-  const double h2 = 0.25 * n2 * ts * ts;  // (angle/2)²
-  double c, k;
-  if (h2 < 1e-4) {
-    c = 1.0 - h2 / 2.0 + h2 * h2 / 24.0;
-    k = 0.5 * ts * (1.0 - h2 / 6.0 + h2 * h2 / 120.0);
-  } else {
-    const double n = std::sqrt(n2);
-    c = std::cos(0.5 * n * ts);
-    k = std::sin(0.5 * n * ts) / n;
-  }
-  return Quat(c, k * w.x(), k * w.y(), k * w.z());
-}
-
-}  // namespace
-
 VqfParams vqf_params() {
   return VqfParams{};
 }
 
-VqfParams armtrack_params() {
-  VqfParams p;
-  // The gyro's scale factor is learned in motion (a 0.5 % scale error costs 0.5° on BROAD).
-  p.gyro_scale_est = true;
-  p.kf_decimation = 4;
-  // Adaptive heading correction (docs/orientation.md, "Heading"): Kalman gain instead of τ_mag
-  // (which is then unused). Base gain ≈ τ 6 s: σ_mag·√Ts / heading_rw = 3°·√(1/286 s)/0.03 °/√s.
-  // The drift-rate state (heading_drift_rw) stays off: with this base gain it adds no robust gain.
-  p.heading_kf = true;
-  p.heading_mag_sigma_deg = 3.0;
-  p.heading_rw_dps = 0.03;
-  p.heading_dist_gain = 1.0;
-  p.mag_delay_est = true;
-  p.heading_mag_ref_rate_hz = 286.0;
-  p.mag_new_first_min_gyr_dps = 0.0;
-  return p;
-}
-
-VqfParams with_sensor_noise(VqfParams p, const SensorNoise& noise, double rate_hz) {
-  const double k = 3.0 * std::sqrt(3.0 * rate_hz);
-  p.rest_th_gyr_dps = std::max(p.rest_th_gyr_dps, units::rad_to_deg(k * noise.gyr_arw));
-  p.rest_th_acc = std::max(p.rest_th_acc, k * noise.acc_vrw);
-  return p;
-}
-
-Vqf::Vqf(const VqfParams& params, double rate_hz) : p_(params), ts_(1.0 / rate_hz) {
-  acc_lp_c_ = ButterworthCoeffs::from_tau(p_.tau_acc, ts_);
-  rest_lp_c_ = ButterworthCoeffs::from_tau(p_.rest_filter_tau, ts_);
-  mag_norm_dip_c_ = ButterworthCoeffs::from_tau(p_.mag_current_tau, ts_);
-  k_mag_ = gain_from_tau(p_.tau_mag, ts_);
-  k_mag_ref_ = gain_from_tau(p_.mag_ref_tau, ts_);
-  // The bias covariance is kept in (0.01 °/s)², as VQF does, to keep the numbers near 1.
+VqfCoefficients::VqfCoefficients(const VqfParams& p, double rate_hz) : ts(1.0 / rate_hz) {
+  // °/s by which the bias uncertainty grows back per bias_forgetting_time (VQF's definition).
+  constexpr double kBiasForgettingDps = 0.1;
+  constexpr double kPerUnit = 1.0 / kBiasCovUnitDps;  // °/s → covariance units
+  acc_lp = ButterworthCoeffs::from_tau(p.tau_acc, ts);
+  rest_lp = ButterworthCoeffs::from_tau(p.rest_filter_tau, ts);
+  mag_norm_dip = ButterworthCoeffs::from_tau(p.mag_current_tau, ts);
+  k_mag = gain_from_tau(p.tau_mag, ts);
+  k_mag_ref = gain_from_tau(p.mag_ref_tau, ts);
   auto sq = [](double x) { return x * x; };
-  bias_p0_ = sq(p_.bias_sigma_init_dps * 100.0);
-  bias_v_ = sq(0.1 * 100.0) * ts_ / p_.bias_forgetting_time;
-  const double p_motion = sq(p_.bias_sigma_motion_dps * 100.0);
-  bias_motion_w_ = sq(p_motion) / bias_v_ + p_motion;
-  bias_vertical_w_ = bias_motion_w_ / std::max(p_.bias_vertical_forgetting_factor, 1e-10);
-  const double p_rest = sq(p_.bias_sigma_rest_dps * 100.0);
-  bias_rest_w_ = sq(p_rest) / bias_v_ + p_rest;
-  rest_th_gyr2_ = sq(deg_to_rad(p_.rest_th_gyr_dps));
-  scale_p0_ = sq(p_.scale_sigma_init);
-  heading_q_ = sq(deg_to_rad(p_.heading_rw_dps)) * ts_;
-  heading_qd_ = sq(deg_to_rad(p_.heading_drift_rw)) * ts_;
-  heading_r0_ = sq(deg_to_rad(p_.heading_mag_sigma_deg));
-  heading_r_scale_ =
-      p_.heading_mag_ref_rate_hz > 0 ? 1.0 / (ts_ * p_.heading_mag_ref_rate_hz) : 1.0;
+  bias_p0 = sq(p.bias_sigma_init_dps * kPerUnit);
+  bias_v = sq(kBiasForgettingDps * kPerUnit) * ts / p.bias_forgetting_time;
+  const double p_motion = sq(p.bias_sigma_motion_dps * kPerUnit);
+  bias_motion_w = sq(p_motion) / bias_v + p_motion;
+  // The vertical weight's divisor is floored so that a factor of 0 does not divide by zero.
+  constexpr double kMinVerticalFactor = 1e-10;
+  bias_vertical_w = bias_motion_w / std::max(p.bias_vertical_forgetting_factor, kMinVerticalFactor);
+  const double p_rest = sq(p.bias_sigma_rest_dps * kPerUnit);
+  bias_rest_w = sq(p_rest) / bias_v + p_rest;
+  rest_th_gyr2 = sq(deg_to_rad(p.rest_th_gyr_dps));
+  scale_p0 = sq(p.gyro_scale.sigma_init);
+  heading = heading_kf_coefficients(p.heading, ts);
+}
+
+Vqf::Vqf(const VqfParams& params, double rate_hz) : params_(params), coeffs_(params, rate_hz) {
   reset();
 }
 
 void Vqf::reset() {
-  gyr_quat_ = Quat::Identity();
-  prev_alpha_.setZero();
-  scale_.setZero();
-  last_gyr_nb_.setZero();
-  xp_.setZero();
-  {
-    const double sb = deg_to_rad(p_.bias_sigma_init_dps);
-    xp_.diagonal() << sb * sb, sb * sb, sb * sb, std::pow(p_.scale_sigma_init, 2),
-        std::pow(p_.scale_sigma_init, 2), std::pow(p_.scale_sigma_init, 2);
-  }
-  motion_rd_lp_.reset();
-  kf_count_ = 0;
-  motion_bs_lp_.reset();
-  acc_quat_ = Quat::Identity();
-  delta_ = 0;
-  mag_used_ = false;
-  saturated_ = false;
-  rest_detected_ = false;
-  mag_dist_detected_ = true;
-  last_acc_lp_.setZero();
-  acc_lp_.reset();
-  k_mag_init_ = 1.0;
-  bias_.setZero();
-  bias_p_ = Eigen::Matrix3d::Identity() * bias_p0_;
-  motion_r_lp_.reset();
-  motion_bias_lp_.reset();
-  rest_t_ = 0;
-  rest_last_gyr_lp_.setZero();
-  rest_gyr_lp_.reset();
-  rest_acc_lp_.reset();
-  mag_ref_norm_ = mag_ref_dip_ = mag_undisturbed_t_ = mag_reject_t_ = 0;
-  mag_candidate_norm_ = -1;
-  mag_candidate_dip_ = mag_candidate_t_ = 0;
-  mag_norm_dip_lp_.reset();
-  mag_rel_rot_ = Quat::Identity();
-  anchor_age_ = -1;
-  consistency_lp_ = 0;
-  heading_p_ = 1e6;
-  delay_sxy_ = delay_sxx_ = 0;
-  mag_delay_ = p_.mag_delay_est ? 0.0 : p_.mag_delay;
-  heading_drift_ = heading_pd_ = 0;
-  heading_pdd_ = std::pow(deg_to_rad(p_.heading_drift_sigma_init_dps), 2);
-  mag_t_ = 0;
-  heading_r_ = 0;
+  state_ = {};
+  // The initial covariances depend on the params (as in VQF's resetState).
+  state_.bias_p = Eigen::Matrix3d::Identity() * coeffs_.bias_p0;
+  state_.scale.p = gyro_scale_initial_cov(params_);
+  state_.heading.pdd = coeffs_.heading.pdd0;
 }
 
 Eigen::Matrix3d Vqf::gyro_bias_cov() const {
-  const double s = deg_to_rad(0.01);
-  return bias_p_ * (s * s);
+  const double s = deg_to_rad(kBiasCovUnitDps);
+  return state_.bias_p * (s * s);
 }
 
 void Vqf::update(const Vec3& gyr, const Vec3& acc, const Vec3* mag) {
@@ -148,334 +67,206 @@ void Vqf::update(const Vec3& gyr, const Vec3& acc, const Vec3* mag) {
 }
 
 void Vqf::update_gyr(const Vec3& gyr) {
-  saturated_ = p_.gyr_range > 0 && gyr.cwiseAbs().maxCoeff() >= p_.gyr_range;
-  if (p_.rest_bias_est || p_.mag_dist_rejection) {
+  const VqfParams& p = params_;
+  VqfState& s = state_;
+  s.saturated = p.gyr_range > 0 && gyr.cwiseAbs().maxCoeff() >= p.gyr_range;
+  if (p.rest_bias_est || p.mag_dist_rejection) {
     Vec3 lp = gyr;
-    rest_gyr_lp_.step(rest_lp_c_, lp);
+    s.rest_gyr_lp.step(coeffs_.rest_lp, lp);
     const double dev2 = (gyr - lp).squaredNorm();
-    const double clip = deg_to_rad(p_.bias_clip_dps);
-    if (dev2 >= rest_th_gyr2_ || lp.cwiseAbs().maxCoeff() > clip) {
-      rest_t_ = 0;
-      rest_detected_ = false;
+    const double clip = deg_to_rad(p.bias_clip_dps);
+    if (dev2 >= coeffs_.rest_th_gyr2 || lp.cwiseAbs().maxCoeff() > clip) {
+      s.rest_t = 0;
+      s.rest_detected = false;
     }
-    rest_last_gyr_lp_ = lp;
+    s.rest_last_gyr_lp = lp;
   }
-  last_gyr_nb_ = gyr - bias_;
-  const Vec3 w =
-      p_.gyro_scale_est ? Vec3(last_gyr_nb_.cwiseProduct(Vec3::Ones() + scale_)) : last_gyr_nb_;
-  Quat step;
-  if (p_.coning_correction) {
-    // Two-sample coning correction (Bortz): with the rate varying linearly over the last two
-    // samples, the rotation vector of this step is α + (α_prev × α)/12 (α = ω·Ts).
-    const Vec3 alpha = w * ts_;
-    step = quat_from_rotvec(alpha + prev_alpha_.cross(alpha) / 12.0);
-    prev_alpha_ = alpha;
-  } else {
-    step = gyro_step(w, ts_);
-  }
-  gyr_quat_ = gyr_quat_ * step;
-  gyr_quat_.normalize();
-  if (p_.mag_consistency_th > 0) mag_rel_rot_ = mag_rel_rot_ * step;
+  s.last_gyr_nb = gyr - s.bias;
+  const Vec3 w = p.gyro_scale.enabled
+                     ? Vec3(s.last_gyr_nb.cwiseProduct(Vec3::Ones() + s.scale.scale))
+                     : s.last_gyr_nb;
+  const Quat step =
+      p.coning_correction ? coning_step(w, coeffs_.ts, s.coning) : gyro_step(w, coeffs_.ts);
+  s.gyr_quat = s.gyr_quat * step;
+  s.gyr_quat.normalize();
+  if (p.mag_consistency.th > 0) mag_consistency_turn(step, s.consistency);
 }
 
 void Vqf::update_acc(const Vec3& acc) {
   if (acc.isZero()) return;
-  if (p_.rest_bias_est) {
+  const VqfParams& p = params_;
+  VqfState& s = state_;
+  const double ts = coeffs_.ts;
+  if (p.rest_bias_est) {
     Vec3 lp = acc;
-    rest_acc_lp_.step(rest_lp_c_, lp);
+    s.rest_acc_lp.step(coeffs_.rest_lp, lp);
     const double dev2 = (acc - lp).squaredNorm();
-    if (dev2 >= p_.rest_th_acc * p_.rest_th_acc) {
-      rest_t_ = 0;
-      rest_detected_ = false;
+    if (dev2 >= p.rest_th_acc * p.rest_th_acc) {
+      s.rest_t = 0;
+      s.rest_detected = false;
     } else {
-      rest_t_ += ts_;
-      if (rest_t_ >= p_.rest_min_t) rest_detected_ = true;
+      s.rest_t += ts;
+      if (s.rest_t >= p.rest_min_t) s.rest_detected = true;
     }
   }
 
-  Vec3 acc_earth = gyr_quat_ * acc;
-  acc_lp_.step(acc_lp_c_, acc_earth);
-  last_acc_lp_ = acc_earth;
+  Vec3 acc_earth = s.gyr_quat * acc;
+  s.acc_lp.step(coeffs_.acc_lp, acc_earth);
 
-  Vec3 a = (acc_quat_ * acc_earth).normalized();
-  // Shortest rotation taking the filtered gravity direction to +z.
+  const Vec3 a = (s.acc_quat * acc_earth).normalized();
+  // Shortest rotation taking the filtered gravity direction to +z; below this w the gravity
+  // points down (turned by 180°) and the rotation is about x.
+  constexpr double kMinQw = 1e-6;
   Quat corr;
   const double qw = std::sqrt(std::max(0.0, (a.z() + 1.0) / 2.0));
-  if (qw > 1e-6) {
+  if (qw > kMinQw) {
     corr = Quat(qw, 0.5 * a.y() / qw, -0.5 * a.x() / qw, 0.0);
   } else {
     corr = Quat(0.0, 1.0, 0.0, 0.0);
   }
-  acc_quat_ = corr * acc_quat_;
-  acc_quat_.normalize();
+  s.acc_quat = corr * s.acc_quat;
+  s.acc_quat.normalize();
 
-  if (!(p_.motion_bias_est || p_.rest_bias_est)) return;
-  if (p_.gyro_scale_est) {
-    update_bias_scale(a, (acc_quat_ * gyr_quat_).toRotationMatrix());
+  if (!(p.motion_bias_est || p.rest_bias_est)) return;
+  if (p.gyro_scale.enabled) {
+    gyro_scale_update(p, coeffs_, a, (s.acc_quat * s.gyr_quat).toRotationMatrix(), s);
     return;
   }
-  const double clip = deg_to_rad(p_.bias_clip_dps);
-  const Eigen::Matrix3d r_now = (acc_quat_ * gyr_quat_).toRotationMatrix();
-  Eigen::Matrix<double, 2, 1> bias_lp = (r_now * bias_).head<2>();
+  update_bias(a);
+}
+
+void Vqf::update_bias(const Vec3& a) {
+  const VqfParams& p = params_;
+  const VqfCoefficients& c = coeffs_;
+  VqfState& s = state_;
+  const double clip = deg_to_rad(p.bias_clip_dps);
+  const Eigen::Matrix3d r_now = (s.acc_quat * s.gyr_quat).toRotationMatrix();
+  Eigen::Matrix<double, 2, 1> bias_lp = (r_now * s.bias).head<2>();
   Eigen::Matrix<double, 9, 1> r_vec = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(r_now.data());
-  motion_r_lp_.step(acc_lp_c_, r_vec);
-  motion_bias_lp_.step(acc_lp_c_, bias_lp);
+  s.motion_r_lp.step(c.acc_lp, r_vec);
+  s.motion_bias_lp.step(c.acc_lp, bias_lp);
   const Eigen::Matrix3d r_lp = Eigen::Map<const Eigen::Matrix3d>(r_vec.data());
 
   Vec3 e, w;
   Eigen::Matrix3d h;
-  if (rest_detected_ && p_.rest_bias_est) {
-    e = rest_last_gyr_lp_ - bias_;
+  if (s.rest_detected && p.rest_bias_est) {
+    e = s.rest_last_gyr_lp - s.bias;
     h.setIdentity();
-    w.setConstant(bias_rest_w_);
-  } else if (p_.motion_bias_est) {
-    const Vec3 rb = r_lp * bias_;
-    e.x() = -a.y() / ts_ + bias_lp.x() - rb.x();
-    e.y() = a.x() / ts_ + bias_lp.y() - rb.y();
+    w.setConstant(c.bias_rest_w);
+  } else if (p.motion_bias_est) {
+    const Vec3 rb = r_lp * s.bias;
+    e.x() = -a.y() / c.ts + bias_lp.x() - rb.x();
+    e.y() = a.x() / c.ts + bias_lp.y() - rb.y();
     e.z() = -rb.z();
     h = r_lp;
-    w = Vec3(bias_motion_w_, bias_motion_w_, bias_vertical_w_);
+    w = Vec3(c.bias_motion_w, c.bias_motion_w, c.bias_vertical_w);
   } else {
     w.setConstant(-1);
   }
 
   for (int i = 0; i < 3; ++i) {
-    if (bias_p_(i, i) < bias_p0_) bias_p_(i, i) += bias_v_;
+    if (s.bias_p(i, i) < c.bias_p0) s.bias_p(i, i) += c.bias_v;
   }
   if (w.x() >= 0) {
     e = e.cwiseMax(-clip).cwiseMin(clip);
-    const Eigen::Matrix3d ph = bias_p_ * h.transpose();
-    Eigen::Matrix3d s = h * ph;
-    s.diagonal() += w;
-    const Eigen::Matrix3d k = ph * s.inverse();
-    bias_ += k * e;
-    bias_p_ -= k * ph.transpose();  // K·H·P with H·P = (P·Hᵀ)ᵀ, P symmetric
-    bias_ = bias_.cwiseMax(-clip).cwiseMin(clip);
+    const Eigen::Matrix3d ph = s.bias_p * h.transpose();
+    Eigen::Matrix3d sm = h * ph;
+    sm.diagonal() += w;
+    const Eigen::Matrix3d k = ph * sm.inverse();
+    s.bias += k * e;
+    s.bias_p -= k * ph.transpose();  // K·H·P with H·P = (P·Hᵀ)ᵀ, P symmetric
+    s.bias = s.bias.cwiseMax(-clip).cwiseMin(clip);
   }
-}
-
-void Vqf::update_bias_scale(const Vec3& a, const Eigen::Matrix3d& r_now) {
-  // The same measurement as VQF's bias update, extended by the scale-factor columns: the
-  // integration error rate is R·(δb − diag(ω)·δs), so H = [R, −R·diag(ω)], both low-passed like the
-  // acc.
-  const double clip = deg_to_rad(p_.bias_clip_dps);
-  const double u = deg_to_rad(0.01);  // VQF's covariance unit, to convert its weights to SI
-  const Eigen::Matrix3d rd = r_now * last_gyr_nb_.asDiagonal();
-  Eigen::Matrix<double, 2, 1> pred = (r_now * bias_ - rd * scale_).head<2>();
-  Eigen::Matrix<double, 9, 1> r_vec = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(r_now.data());
-  Eigen::Matrix<double, 9, 1> rd_vec = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(rd.data());
-  motion_r_lp_.step(acc_lp_c_, r_vec);
-  motion_rd_lp_.step(acc_lp_c_, rd_vec);
-  motion_bs_lp_.step(acc_lp_c_, pred);
-  const Eigen::Matrix3d r_lp = Eigen::Map<const Eigen::Matrix3d>(r_vec.data());
-  const Eigen::Matrix3d rd_lp = Eigen::Map<const Eigen::Matrix3d>(rd_vec.data());
-
-  // The Kalman update runs every `kf_decimation` samples: its input is low-passed with τ_acc, so
-  // consecutive samples carry nearly the same information. N× the process noise and 1/N× the
-  // measurement noise per update keep the steady state (P ≈ √(q·r)) of the per-sample filter.
-  if (++kf_count_ < std::max(p_.kf_decimation, 1)) return;
-  const double nd = double(kf_count_);
-  kf_count_ = 0;
-  // Random-walk growth, capped at the initial uncertainty as VQF does for the bias.
-  const double vb = nd * bias_v_ * u * u;
-  const double vs = nd * 1e-6 * ts_ / p_.scale_forgetting_time;
-  for (int i = 0; i < 3; ++i) {
-    if (xp_(i, i) < bias_p0_ * u * u) xp_(i, i) += vb;
-    if (xp_(3 + i, 3 + i) < scale_p0_) xp_(3 + i, 3 + i) += vs;
-  }
-  Eigen::Matrix<double, 3, 6> h;
-  Vec3 e, w;
-  if (rest_detected_ && p_.rest_bias_est) {
-    e = rest_last_gyr_lp_ - bias_;
-    h.setZero();
-    h.leftCols<3>().setIdentity();
-    w.setConstant(bias_rest_w_ * u * u / nd);
-  } else if (p_.motion_bias_est) {
-    h.leftCols<3>() = r_lp;
-    h.rightCols<3>() = -rd_lp;
-    const Vec3 hx = h * (Eigen::Matrix<double, 6, 1>() << bias_, scale_).finished();
-    e.x() = -a.y() / ts_ + pred.x() - hx.x();
-    e.y() = a.x() / ts_ + pred.y() - hx.y();
-    e.z() = -hx.z();
-    w = Vec3(bias_motion_w_, bias_motion_w_, bias_vertical_w_) * (u * u / nd);
-  } else {
-    return;
-  }
-  e = e.cwiseMax(-clip).cwiseMin(clip);
-  const Eigen::Matrix<double, 6, 3> ph = xp_ * h.transpose();
-  Eigen::Matrix3d sm = h * ph;
-  sm.diagonal() += w;
-  const Eigen::Matrix<double, 6, 3> k = ph * sm.inverse();
-  const Eigen::Matrix<double, 6, 1> dx = k * e;
-  bias_ = (bias_ + dx.head<3>()).cwiseMax(-clip).cwiseMin(clip);
-  scale_ = (scale_ + dx.tail<3>()).cwiseMax(-p_.scale_clip).cwiseMin(p_.scale_clip);
-  xp_ -= k * ph.transpose();
-  bias_p_ = xp_.topLeftCorner<3, 3>() / (u * u);
 }
 
 void Vqf::update_mag(const Vec3& mag_raw) {
   if (mag_raw.isZero()) return;
-  mag_used_ = true;
-  // A fixed earth field seen by a turning sensor changes as −ω × m.
-  const Vec3 mag =
-      mag_delay_ > 0 ? Vec3(mag_raw - mag_delay_ * last_gyr_nb_.cross(mag_raw)) : mag_raw;
-  bool inconsistent = false;
-  if (p_.mag_consistency_th > 0) {
-    // A homogeneous field seen by a rotating sensor turns exactly as the gyro says; a gradient
-    // (moving near iron or a magnet) makes it turn differently.
-    if (anchor_age_ < 0 || anchor_age_ >= p_.mag_consistency_window) {
-      anchor_mag_ = mag;
-      anchor_age_ = 0;
-      mag_rel_rot_ = Quat::Identity();
-    } else {
-      anchor_age_ += ts_;
-      const Vec3 predicted = mag_rel_rot_.conjugate() * anchor_mag_;
-      const double r = (mag - predicted).norm() / std::max(anchor_mag_.norm(), 1e-9);
-      consistency_lp_ += gain_from_tau(p_.mag_consistency_tau, ts_) * (r - consistency_lp_);
-    }
-    inconsistent = consistency_lp_ > p_.mag_consistency_th;
-  }
+  const VqfParams& p = params_;
+  VqfState& s = state_;
+  s.mag_used = true;
+  const Vec3 mag = mag_delay_compensated(mag_raw, s.last_gyr_nb, mag_delay());
+  const bool inconsistent = p.mag_consistency.th > 0 &&
+                            mag_inconsistent(p.mag_consistency, coeffs_.ts, mag, s.consistency);
 
   const Vec3 m_earth = quat6d() * mag;
-  if (p_.mag_dist_rejection) {
-    Eigen::Vector2d nd(m_earth.norm(), 0.0);
-    nd.y() = -std::asin(std::clamp(m_earth.z() / nd.x(), -1.0, 1.0));
-    mag_norm_dip_lp_.step(mag_norm_dip_c_, nd);
-    last_norm_dip_ = nd;
-    const double dip_th = deg_to_rad(p_.mag_dip_th_deg);
-    if (!inconsistent && std::abs(nd.x() - mag_ref_norm_) < p_.mag_norm_th * mag_ref_norm_ &&
-        std::abs(nd.y() - mag_ref_dip_) < dip_th) {
-      mag_undisturbed_t_ += ts_;
-      if (mag_undisturbed_t_ >= p_.mag_min_undisturbed_time) {
-        mag_dist_detected_ = false;
-        mag_ref_norm_ += k_mag_ref_ * (nd.x() - mag_ref_norm_);
-        mag_ref_dip_ += k_mag_ref_ * (nd.y() - mag_ref_dip_);
-      }
-    } else {
-      mag_undisturbed_t_ = 0;
-      mag_dist_detected_ = true;
-    }
-    if (std::abs(nd.x() - mag_candidate_norm_) < p_.mag_norm_th * mag_candidate_norm_ &&
-        std::abs(nd.y() - mag_candidate_dip_) < dip_th) {
-      const double min_gyr_dps = mag_ref_norm_ == 0.0 && p_.mag_new_first_min_gyr_dps >= 0
-                                     ? p_.mag_new_first_min_gyr_dps
-                                     : p_.mag_new_min_gyr_dps;
-      if (rest_last_gyr_lp_.norm() >= deg_to_rad(min_gyr_dps)) mag_candidate_t_ += ts_;
-      mag_candidate_norm_ += k_mag_ref_ * (nd.x() - mag_candidate_norm_);
-      mag_candidate_dip_ += k_mag_ref_ * (nd.y() - mag_candidate_dip_);
-      if (mag_dist_detected_ &&
-          (mag_candidate_t_ >= p_.mag_new_time ||
-           (mag_ref_norm_ == 0.0 && mag_candidate_t_ >= p_.mag_new_first_time))) {
-        mag_ref_norm_ = mag_candidate_norm_;
-        mag_ref_dip_ = mag_candidate_dip_;
-        mag_dist_detected_ = false;
-        mag_undisturbed_t_ = p_.mag_min_undisturbed_time;
-      }
-    } else {
-      mag_candidate_t_ = 0;
-      mag_candidate_norm_ = nd.x();
-      mag_candidate_dip_ = nd.y();
-    }
+  if (p.mag_dist_rejection) update_mag_rejection(m_earth, inconsistent);
+  if (p.heading.enabled) {
+    heading_kf_update(p, coeffs_, std::atan2(m_earth.x(), m_earth.y()), m_earth, s);
+  } else {
+    update_heading_fixed_gain(m_earth);
   }
-
-  if (p_.heading_kf) {
-    update_heading_kf(std::atan2(m_earth.x(), m_earth.y()), m_earth);
-    return;
-  }
-  const double dis = wrap_pi(std::atan2(m_earth.x(), m_earth.y()) - delta_);
-  double k = k_mag_;
-  if (p_.mag_dist_rejection) {
-    if (mag_dist_detected_) {
-      if (mag_reject_t_ <= p_.mag_max_rejection_time) {
-        mag_reject_t_ += ts_;
-        k = 0;
-      } else {
-        k /= p_.mag_rejection_factor;
-      }
-    } else {
-      mag_reject_t_ = std::max(mag_reject_t_ - p_.mag_rejection_factor * ts_, 0.0);
-    }
-  }
-  if (k_mag_init_ != 0.0) {
-    // Gain at least 1/N for the N-th sample: the first heading is the average of the samples so
-    // far.
-    if (k < k_mag_init_) k = k_mag_init_;
-    k_mag_init_ = k_mag_init_ / (k_mag_init_ + 1);
-    if (k_mag_init_ * p_.tau_mag < ts_) k_mag_init_ = 0.0;
-  }
-  delta_ = wrap_pi(delta_ + k * dis);
 }
 
-void Vqf::update_heading_kf(double mag_heading, const Vec3& m_earth) {
-  // Prediction: what makes the strapdown heading drift since the last sample.
-  if (p_.heading_drift_rw > 0) {
-    // x = [δ, d], δ_k+1 = δ_k − m·Ts·d_k (the 6-D heading drifts by d, δ compensates) with m = 1 in
-    // motion; P ← F P Fᵀ + Q.
-    const double f = rest_detected_ ? 0.0 : -ts_;
-    heading_p_ += 2 * f * heading_pd_ + f * f * heading_pdd_;
-    heading_pd_ += f * heading_pdd_;
-    heading_pdd_ += heading_qd_;
-    delta_ = wrap_pi(delta_ + f * heading_drift_);
-    if (p_.heading_drift_tau > 0) {
-      const double a = 1.0 - ts_ / p_.heading_drift_tau;
-      heading_drift_ *= a;
-      heading_pd_ *= a;
-      heading_pdd_ *= a * a;
+void Vqf::update_mag_rejection(const Vec3& m_earth, bool inconsistent) {
+  const VqfParams& p = params_;
+  const VqfCoefficients& c = coeffs_;
+  VqfState& s = state_;
+  Eigen::Vector2d nd(m_earth.norm(), 0.0);
+  nd.y() = -std::asin(std::clamp(m_earth.z() / nd.x(), -1.0, 1.0));
+  s.mag_norm_dip_lp.step(c.mag_norm_dip, nd);
+  s.last_norm_dip = nd;
+  const double dip_th = deg_to_rad(p.mag_dip_th_deg);
+  if (!inconsistent && std::abs(nd.x() - s.mag_ref_norm) < p.mag_norm_th * s.mag_ref_norm &&
+      std::abs(nd.y() - s.mag_ref_dip) < dip_th) {
+    s.mag_undisturbed_t += c.ts;
+    if (s.mag_undisturbed_t >= p.mag_min_undisturbed_time) {
+      s.mag_dist_detected = false;
+      s.mag_ref_norm += c.k_mag_ref * (nd.x() - s.mag_ref_norm);
+      s.mag_ref_dip += c.k_mag_ref * (nd.y() - s.mag_ref_dip);
     }
+  } else {
+    s.mag_undisturbed_t = 0;
+    s.mag_dist_detected = true;
   }
-  heading_p_ += heading_q_;
-  const double innovation = wrap_pi(mag_heading - delta_);
+  if (std::abs(nd.x() - s.mag_candidate_norm) < p.mag_norm_th * s.mag_candidate_norm &&
+      std::abs(nd.y() - s.mag_candidate_dip) < dip_th) {
+    const double min_gyr_dps = s.mag_ref_norm == 0.0 && p.mag_new_first_min_gyr_dps >= 0
+                                   ? p.mag_new_first_min_gyr_dps
+                                   : p.mag_new_min_gyr_dps;
+    if (s.rest_last_gyr_lp.norm() >= deg_to_rad(min_gyr_dps)) s.mag_candidate_t += c.ts;
+    s.mag_candidate_norm += c.k_mag_ref * (nd.x() - s.mag_candidate_norm);
+    s.mag_candidate_dip += c.k_mag_ref * (nd.y() - s.mag_candidate_dip);
+    if (s.mag_dist_detected &&
+        (s.mag_candidate_t >= p.mag_new_time ||
+         (s.mag_ref_norm == 0.0 && s.mag_candidate_t >= p.mag_new_first_time))) {
+      s.mag_ref_norm = s.mag_candidate_norm;
+      s.mag_ref_dip = s.mag_candidate_dip;
+      s.mag_dist_detected = false;
+      s.mag_undisturbed_t = p.mag_min_undisturbed_time;
+    }
+  } else {
+    s.mag_candidate_t = 0;
+    s.mag_candidate_norm = nd.x();
+    s.mag_candidate_dip = nd.y();
+  }
+}
 
-  bool use = true;
-  double r = heading_r0_;
-  if (p_.mag_dist_rejection) {
-    mag_t_ += ts_;
-    if (mag_dist_detected_ && mag_t_ > p_.heading_init_time) {
-      if (mag_reject_t_ <= p_.mag_max_rejection_time) {
-        mag_reject_t_ += ts_;
-        use = false;
+void Vqf::update_heading_fixed_gain(const Vec3& m_earth) {
+  const VqfParams& p = params_;
+  const double ts = coeffs_.ts;
+  VqfState& s = state_;
+  const double dis = wrap_pi(std::atan2(m_earth.x(), m_earth.y()) - s.delta);
+  double k = coeffs_.k_mag;
+  if (p.mag_dist_rejection) {
+    if (s.mag_dist_detected) {
+      if (s.mag_reject_t <= p.mag_max_rejection_time) {
+        s.mag_reject_t += ts;
+        k = 0;
       } else {
-        r *= p_.mag_rejection_factor * p_.mag_rejection_factor;
+        k /= p.mag_rejection_factor;
       }
     } else {
-      mag_reject_t_ = std::max(mag_reject_t_ - p_.mag_rejection_factor * ts_, 0.0);
-    }
-    if (p_.heading_dist_gain > 0 && mag_ref_norm_ > 0) {
-      // A disturbance vector d turns the horizontal field by up to |d_h|/|B_h|; norm and dip show
-      // its components along and across the field, the one perpendicular to both is assumed alike.
-      const Eigen::Vector2d& nd = last_norm_dip_;
-      const double bh = std::max(std::hypot(m_earth.x(), m_earth.y()), 1e-3 * nd.x());
-      const double dev2 = std::pow(nd.x() - mag_ref_norm_, 2) +
-                          std::pow(mag_ref_norm_ * (nd.y() - mag_ref_dip_), 2);
-      r += p_.heading_dist_gain * p_.heading_dist_gain * dev2 / (bh * bh);
+      s.mag_reject_t = std::max(s.mag_reject_t - p.mag_rejection_factor * ts, 0.0);
     }
   }
-  r *= heading_r_scale_;
-  heading_r_ = use ? r : std::numeric_limits<double>::infinity();
-  if (p_.mag_delay_est && use && !mag_dist_detected_) {
-    // A delay Δt makes the uncompensated heading lag by Δt·ω_z (ω_z: rate about earth vertical):
-    // least squares of that innovation on ω_z, with exponential forgetting. Errors of δ are slow
-    // and do not correlate with the back-and-forth rotation rate.
-    const double wz = ((acc_quat_ * gyr_quat_) * last_gyr_nb_).z();
-    const double a = 1.0 - ts_ / p_.mag_delay_tau;
-    const double y = std::clamp(innovation, -0.2, 0.2);
-    delay_sxy_ = a * delay_sxy_ + wz * (y - mag_delay_ * wz);
-    delay_sxx_ = a * delay_sxx_ + wz * wz;
-    if (delay_sxx_ > 1.0) mag_delay_ = std::clamp(-delay_sxy_ / delay_sxx_, 0.0, p_.mag_delay_max);
+  if (s.k_mag_init != 0.0) {
+    // Gain at least 1/N for the N-th sample: the first heading is the average of the samples so
+    // far.
+    if (k < s.k_mag_init) k = s.k_mag_init;
+    s.k_mag_init = s.k_mag_init / (s.k_mag_init + 1);
+    if (s.k_mag_init * p.tau_mag < ts) s.k_mag_init = 0.0;
   }
-  if (use) {
-    const double s = heading_p_ + r;
-    const double k = heading_p_ / s;
-    delta_ = wrap_pi(delta_ + k * innovation);
-    if (p_.heading_drift_rw > 0) {
-      const double kd = heading_pd_ / s;
-      const double dmax = deg_to_rad(p_.heading_drift_max_dps);
-      heading_drift_ = std::clamp(heading_drift_ + kd * innovation, -dmax, dmax);
-      heading_pdd_ -= kd * heading_pd_;
-      heading_pd_ -= k * heading_pd_;
-    }
-    heading_p_ *= 1.0 - k;
-  }
+  s.delta = wrap_pi(s.delta + k * dis);
 }
 
 }  // namespace armtrack::fusion

@@ -4,25 +4,33 @@
 // (accQuat) driven by the accelerometer low-pass filtered in the quasi-inertial frame, and a
 // heading offset δ driven by the magnetometer. Gyro bias is estimated by a small Kalman filter,
 // from the inclination disagreement in motion and from the low-passed gyro at rest. Magnetic
-// disturbances are detected from the field's norm and dip angle.
+// disturbances are detected from the field's norm and dip angle. As in the published
+// implementation (VQFParams, VQFCoefficients, VQFState), the parameters, the values derived from
+// them and the sample rate, and the state are apart: reset() restores VqfState's defaults.
 //
-// armtrack extends it (all off in vqf_params(), on in armtrack_params(), see docs/orientation.md):
-// - the gyro's per-axis scale-factor error is estimated in motion together with the bias (on
-//   BROAD a 0.5 % scale error moves the mean error by 0.5°, more than the bias does);
-// - the heading offset δ is a small Kalman filter instead of VQF's fixed τ_mag low-pass: its
-//   variance grows while the field is rejected, the magnetometer's variance grows with the
-//   field's norm/dip deviation, the magnetometer's delay behind the gyro is estimated online;
-// - optional: a gyro-consistency test of the magnetometer (field must turn as the gyro says);
-// - optional: two-sample coning correction of the strapdown step.
+// armtrack's extensions (all off in vqf_params(), on in armtrack_params(), docs/orientation.md)
+// have their own files, params and state: gyro_scale_kf (the gyro's per-axis scale-factor error
+// with the bias), heading_kf (the heading offset as a Kalman filter), mag_delay (the
+// magnetometer's delay behind the gyro, fixed or estimated), mag_consistency (the field must turn
+// as the gyro says), gyro_step (coning correction); armtrack_filter.hpp has armtrack's parameter
+// set and the adaptation of the rest thresholds to a sensor's noise.
 #pragma once
 
 #include <Eigen/Core>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/fusion/gyro_scale_kf.hpp"
+#include "armtrack/fusion/gyro_step.hpp"
+#include "armtrack/fusion/heading_kf.hpp"
 #include "armtrack/fusion/lowpass.hpp"
+#include "armtrack/fusion/mag_consistency.hpp"
+#include "armtrack/fusion/mag_delay.hpp"
 #include "armtrack/fusion/orientation_filter.hpp"
 
 namespace armtrack::fusion {
+
+/// VQF keeps the bias covariance in units of (0.01 °/s)², to keep its numbers near 1.
+inline constexpr double kBiasCovUnitDps = 0.01;
 
 /// Parameters. Angles in degrees and rates in °/s where the name says so (as VQF documents them);
 /// everything else SI.
@@ -50,79 +58,82 @@ struct VqfParams {
   double mag_new_time = 20.0;         ///< s, time a new constant field must last to be accepted
   double mag_new_first_time = 5.0;    ///< s, same for the first field after start
   double mag_new_min_gyr_dps = 20.0;  ///< °/s, rotation needed to count time towards a new field
-  /// °/s, the same for the first field after start (armtrack: the first field needs no rotation,
-  /// a still start would otherwise leave the heading uncorrected until the sensor turns); < 0 =
-  /// mag_new_min_gyr_dps.
-  double mag_new_first_min_gyr_dps = -1.0;
   double mag_min_undisturbed_time = 0.5;  ///< s, undisturbed time before the field is trusted
   double mag_max_rejection_time = 60.0;   ///< s, longest time the magnetometer is fully ignored
   double mag_rejection_factor = 2.0;      ///< gain divisor after that time; also the recovery speed
 
-  // --- armtrack extensions (0/false = VQF behaviour) ---
-  /// Second-order (coning) correction of the strapdown step: the rotation vector of a step is
-  /// α + (α_prev × α)/12 instead of α, which removes the drift of fast multi-axis rotation.
-  bool coning_correction = false;
-  /// Estimate the gyro's per-axis scale-factor error in motion, jointly with the bias, from the
-  /// same inclination disagreement (a 6-state Kalman filter instead of VQF's 3-state one).
-  bool gyro_scale_est = false;
-  double scale_sigma_init = 0.01;        ///< 1σ initial scale-factor uncertainty (1 = 100 %)
-  double scale_clip = 0.03;              ///< largest scale-factor error accepted
-  double scale_forgetting_time = 600.0;  ///< s, time for the scale uncertainty to grow by 0.001
-  /// The bias/scale Kalman update runs every this many samples (with the noises scaled so the
-  /// steady state is unchanged); 1 = every sample. Only for gyro_scale_est.
-  int kf_decimation = 1;
-  /// Relative threshold of the gyro-consistency test of the magnetometer: the field measured now is
-  /// compared with the field of up to `mag_consistency_window` ago rotated by the gyro; a relative
-  /// mismatch above this marks a disturbance even when norm and dip look normal (0 = off).
-  double mag_consistency_th = 0.0;
-  double mag_consistency_window = 0.5;  ///< s, baseline of the consistency test
-  double mag_consistency_tau = 0.1;     ///< s, low-pass of the relative mismatch
-  /// Heading correction as a 1-state Kalman filter on δ instead of the fixed τ_mag low-pass: the
-  /// heading variance grows with what makes the strapdown heading drift and the magnetometer's
-  /// variance grows with the evidence of a disturbance, so the gain adapts (see
-  /// docs/orientation.md). The binary rejection (mag_dist_rejection) still gates the update.
-  bool heading_kf = false;
-  double heading_mag_sigma_deg = 3.0;  ///< °, 1σ heading noise of one undisturbed mag sample
-  /// Hz, the sample rate heading_mag_sigma_deg (and the disturbance variance) refer to: the
-  /// magnetometer variance is scaled by rate / this, so the heading gain's time constant does not
-  /// change with the sample rate (magnetometer errors are slow, not white per sample); 0 = per
-  /// sample at any rate.
-  double heading_mag_ref_rate_hz = 0.0;
-  double heading_rw_dps = 0.006;  ///< °/√s, heading random walk of the strapdown integration
-  /// Mag variance grows by (κ·deviation)² with deviation = the field's norm and dip deviation from
-  /// the reference expressed as a horizontal-direction error (0 = off).
-  double heading_dist_gain = 0.0;
-  /// s, delay of the magnetometer behind the gyro, compensated by turning the field forward with
-  /// the gyro (0 = none).
-  double mag_delay = 0.0;
-  /// Estimate that delay online instead (heading_kf only): regression of the heading innovation
-  /// on the rotation rate about the vertical while the field is trusted; clipped to [0, max].
-  bool mag_delay_est = false;
-  double mag_delay_max = 0.1;    ///< s, largest delay the estimate may take
-  double mag_delay_tau = 100.0;  ///< s, forgetting time of the regression sums
-  /// °/s/√s: random walk of a heading drift-rate state (2-state heading filter [δ, δ̇], δ̇ acting
-  /// only in motion: motion-induced drift that rest bias estimation cannot see); 0 = 1-state.
-  double heading_drift_rw = 0.0;
-  double heading_drift_max_dps = 0.2;          ///< °/s, clip of the drift-rate state
-  double heading_drift_sigma_init_dps = 0.02;  ///< °/s, initial 1σ of the drift-rate state
-  double heading_drift_tau =
-      0.0;  ///< s, the drift rate decays to 0 with this time constant (0 = no)
-  /// s, the magnetometer is used from the start for this long even while flagged disturbed (no
-  /// reference field is known yet), as VQF averages the first τ_mag seconds.
-  double heading_init_time = 9.0;
+  // --- armtrack extensions (defaults = VQF behaviour) ---
+  /// °/s, mag_new_min_gyr_dps for the first field after start (the first field needs no rotation
+  /// in armtrack: a still start would otherwise leave the heading uncorrected until the sensor
+  /// turns); < 0 = mag_new_min_gyr_dps.
+  double mag_new_first_min_gyr_dps = -1.0;
   /// Gyro measurement range, rad/s (|ω| at or beyond it on any axis flags saturation); 0 = unknown.
   double gyr_range = 0.0;
+  bool coning_correction = false;        ///< two-sample coning correction of the strapdown step
+  GyroScaleParams gyro_scale;            ///< scale-factor estimation (gyro_scale_kf.hpp)
+  MagConsistencyParams mag_consistency;  ///< gyro-consistency test (mag_consistency.hpp)
+  MagDelayParams mag_delay;              ///< magnetometer delay (mag_delay.hpp)
+  HeadingKfParams heading;               ///< Kalman heading correction (heading_kf.hpp)
 };
-
-/// Adapts the rest-detection thresholds to a sensor's white noise: the deviation from the
-/// low-passed signal of a still sensor is ≈ √3·σ (σ = density·√rate per axis); the thresholds are
-/// raised to 3× that where the defaults (set for BROAD's IMU) would never see rest.
-VqfParams with_sensor_noise(VqfParams p, const SensorNoise& noise, double rate_hz);
 
 /// VQF's published defaults.
 VqfParams vqf_params();
-/// armtrack's parameter set (one set for all recordings; see docs/orientation.md).
-VqfParams armtrack_params();
+
+/// What the params and the sample period fix: filter coefficients, gains, noise weights.
+struct VqfCoefficients {
+  double ts = 0;  ///< s, sample period
+  ButterworthCoeffs acc_lp, rest_lp, mag_norm_dip;
+  double k_mag = 0, k_mag_ref = 0;  ///< first-order gains of τ_mag and mag_ref_tau
+  double rest_th_gyr2 = 0;          ///< (rad/s)², squared rest threshold of the gyro
+  /// Bias Kalman filter, in (kBiasCovUnitDps °/s)²: initial variance, random-walk growth per
+  /// sample, measurement weights in motion (horizontal, vertical) and at rest.
+  double bias_p0 = 0, bias_v = 0, bias_motion_w = 0, bias_vertical_w = 0, bias_rest_w = 0;
+  double scale_p0 = 0;  ///< initial (and largest) scale-factor variance
+  HeadingKfCoefficients heading;
+
+  VqfCoefficients() = default;
+  VqfCoefficients(const VqfParams& p, double rate_hz);
+};
+
+/// Everything that changes sample by sample; the defaults are the state at start (reset()),
+/// except the covariances that depend on the params (set by reset()).
+struct VqfState {
+  Quat gyr_quat = Quat::Identity();  ///< strapdown integration, sensor → quasi-inertial
+  Quat acc_quat = Quat::Identity();  ///< inclination correction, quasi-inertial → 6-D earth
+  double delta = 0;                  ///< rad, heading offset, 6-D earth → earth (about z)
+  bool mag_used = false;             ///< a magnetometer sample has been used
+  bool saturated = false;            ///< the last gyro sample was at the range
+  Vec3 last_gyr_nb = Vec3::Zero();   ///< the last gyro sample minus the bias, rad/s
+  ConingState coning;
+
+  LowPass<3> acc_lp;        ///< acc in the quasi-inertial frame
+  double k_mag_init = 1.0;  ///< gain floor of the first heading samples (1/N for the N-th)
+
+  Vec3 bias = Vec3::Zero();                          ///< rad/s
+  Eigen::Matrix3d bias_p = Eigen::Matrix3d::Zero();  ///< in (kBiasCovUnitDps °/s)²
+  LowPass<9> motion_r_lp;  ///< the low-passed 6-D orientation of the in-motion update
+  LowPass<2> motion_bias_lp;
+
+  bool rest_detected = false;
+  double rest_t = 0;  ///< s, still so far
+  Vec3 rest_last_gyr_lp = Vec3::Zero();
+  LowPass<3> rest_gyr_lp, rest_acc_lp;
+
+  bool mag_dist_detected = true;
+  double mag_ref_norm = 0, mag_ref_dip = 0;  ///< reference field norm (µT) and dip (rad)
+  double mag_undisturbed_t = 0, mag_reject_t = 0;
+  double mag_candidate_norm = -1, mag_candidate_dip = 0, mag_candidate_t = 0;
+  LowPass<2> mag_norm_dip_lp;
+  Eigen::Vector2d last_norm_dip = Eigen::Vector2d::Zero();  ///< field norm (µT), dip of the sample
+
+  GyroScaleState scale;
+  MagConsistencyState consistency;
+  MagDelayState mag_delay;
+  HeadingKfState heading;
+};
+
+/// a wrapped to [−π, π] (from at most one turn beyond).
+double wrap_pi(double a);
 
 class Vqf final : public OrientationFilter {
  public:
@@ -133,83 +144,43 @@ class Vqf final : public OrientationFilter {
   void update_acc(const Vec3& acc);
   void update_mag(const Vec3& mag);
 
-  Quat quat() const override { return mag_used_ ? quat9d() : quat6d(); }
-  Quat quat6d() const { return (acc_quat_ * gyr_quat_).normalized(); }
-  Quat quat9d() const { return (quat_about_z(delta_) * acc_quat_ * gyr_quat_).normalized(); }
-  Vec3 gyro_bias() const override { return bias_; }
+  Quat quat() const override { return state_.mag_used ? quat9d() : quat6d(); }
+  Quat quat6d() const { return (state_.acc_quat * state_.gyr_quat).normalized(); }
+  Quat quat9d() const {
+    return (quat_about_z(state_.delta) * state_.acc_quat * state_.gyr_quat).normalized();
+  }
+  Vec3 gyro_bias() const override { return state_.bias; }
   /// Bias covariance, (rad/s)².
   Eigen::Matrix3d gyro_bias_cov() const;
-  bool at_rest() const override { return rest_detected_; }
-  bool mag_disturbed() const { return mag_dist_detected_; }
-  bool gyro_saturated() const override { return saturated_; }
-  Vec3 gyro_scale() const { return scale_; }
-  /// Covariance of the scale-factor estimate (only with gyro_scale_est).
-  Eigen::Matrix3d gyro_scale_cov() const { return xp_.bottomRightCorner<3, 3>(); }
-  double heading_offset() const { return delta_; }
-  /// Variance of the heading offset, rad² (only with heading_kf).
-  double heading_var() const { return heading_p_; }
-  /// Heading drift rate of the 6-D estimate in motion, rad/s (only with heading_drift_rw).
-  double heading_drift() const { return heading_drift_; }
-  /// Variance of the last magnetometer heading used (rad²), +inf when rejected (heading_kf).
-  double heading_mag_var() const { return heading_r_; }
-  /// Magnetometer delay compensated, s (mag_delay or its online estimate).
-  double mag_delay() const { return mag_delay_; }
+  bool at_rest() const override { return state_.rest_detected; }
+  bool mag_disturbed() const { return state_.mag_dist_detected; }
+  bool gyro_saturated() const override { return state_.saturated; }
+  Vec3 gyro_scale() const { return state_.scale.scale; }
+  /// Covariance of the scale-factor estimate (only with gyro_scale.enabled).
+  Eigen::Matrix3d gyro_scale_cov() const { return state_.scale.p.bottomRightCorner<3, 3>(); }
+  double heading_offset() const { return state_.delta; }
+  /// Variance of the heading offset, rad² (only with heading.enabled).
+  double heading_var() const { return state_.heading.p; }
+  /// Heading drift rate of the 6-D estimate in motion, rad/s (only with heading.drift_rw).
+  double heading_drift() const { return state_.heading.drift; }
+  /// Variance of the last magnetometer heading used (rad²), +inf when rejected (heading.enabled).
+  double heading_mag_var() const { return state_.heading.r; }
+  /// Magnetometer delay compensated, s (mag_delay.fixed or its online estimate).
+  double mag_delay() const { return mag_delay_now(params_.mag_delay, state_.mag_delay); }
   void reset() override;
 
-  const VqfParams& params() const { return p_; }
+  const VqfParams& params() const { return params_; }
+  const VqfCoefficients& coefficients() const { return coeffs_; }
+  const VqfState& state() const { return state_; }
 
  private:
-  VqfParams p_;
-  double ts_;
+  void update_bias(const Vec3& a);
+  void update_mag_rejection(const Vec3& m_earth, bool inconsistent);
+  void update_heading_fixed_gain(const Vec3& m_earth);
 
-  // Coefficients.
-  ButterworthCoeffs acc_lp_c_, rest_lp_c_, mag_norm_dip_c_;
-  double k_mag_ = 0, k_mag_ref_ = 0;
-  double rest_th_gyr2_ = 0, scale_p0_ = 0;
-  double bias_p0_ = 0, bias_v_ = 0, bias_motion_w_ = 0, bias_vertical_w_ = 0, bias_rest_w_ = 0;
-
-  // State.
-  Quat gyr_quat_, acc_quat_;
-  Vec3 prev_alpha_ = Vec3::Zero();
-  Vec3 scale_ = Vec3::Zero();
-  Vec3 last_gyr_nb_ = Vec3::Zero();
-  Eigen::Matrix<double, 6, 6> xp_;  ///< covariance of [bias, scale] in SI units
-  LowPass<9> motion_rd_lp_;
-  int kf_count_ = 0;
-  LowPass<2> motion_bs_lp_;
-  void update_bias_scale(const Vec3& a, const Eigen::Matrix3d& r_now);
-  void update_heading_kf(double mag_heading, const Vec3& m_earth);
-  double delta_ = 0;
-  bool mag_used_ = false;
-  bool saturated_ = false;
-  bool rest_detected_ = false;
-  bool mag_dist_detected_ = true;
-  Vec3 last_acc_lp_ = Vec3::Zero();
-  LowPass<3> acc_lp_;
-  double k_mag_init_ = 1.0;
-  Vec3 bias_ = Vec3::Zero();
-  Eigen::Matrix3d bias_p_;
-  LowPass<9> motion_r_lp_;
-  LowPass<2> motion_bias_lp_;
-  double rest_t_ = 0;
-  Vec3 rest_last_gyr_lp_ = Vec3::Zero();
-  LowPass<3> rest_gyr_lp_, rest_acc_lp_;
-  double mag_ref_norm_ = 0, mag_ref_dip_ = 0, mag_undisturbed_t_ = 0, mag_reject_t_ = 0;
-  double mag_candidate_norm_ = -1, mag_candidate_dip_ = 0, mag_candidate_t_ = 0;
-  LowPass<2> mag_norm_dip_lp_;
-  // Gyro-consistency test of the magnetometer: gyro rotation since the anchor sample.
-  Quat mag_rel_rot_ = Quat::Identity();
-  Vec3 anchor_mag_ = Vec3::Zero();
-  double anchor_age_ = -1;
-  double consistency_lp_ = 0;
-  Eigen::Vector2d last_norm_dip_ = Eigen::Vector2d::Zero();  ///< field norm (µT), dip of the sample
-  double heading_p_ = 0;                                     ///< rad², variance of δ (heading_kf)
-  double heading_r_ = 0;  ///< rad², variance of the last magnetometer heading (+inf: rejected)
-  double mag_t_ = 0;      ///< s since the first magnetometer sample
-  double delay_sxy_ = 0, delay_sxx_ = 0, mag_delay_ = 0;         ///< online delay regression (s)
-  double heading_drift_ = 0, heading_pdd_ = 0, heading_pd_ = 0;  ///< drift rate, its var, cov
-  double heading_q_ = 0, heading_qd_ = 0;  ///< per-sample process noise of δ and of the drift
-  double heading_r0_ = 0, heading_r_scale_ = 1;
+  VqfParams params_;
+  VqfCoefficients coeffs_;
+  VqfState state_;
 };
 
 }  // namespace armtrack::fusion
