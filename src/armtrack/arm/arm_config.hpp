@@ -8,6 +8,7 @@
 
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
 
 namespace armtrack::arm {
 
@@ -29,7 +30,7 @@ struct SegmentConfig {
 using SensorConfig = calib::Calibration;
 
 struct ArmConfig {
-  double rate_hz = 96.34;  ///< IMU sample rate, Hz
+  double rate_hz = kDefaultRateHz;  ///< IMU sample rate, Hz
   SegmentConfig upper_arm;
   SegmentConfig forearm;
   SensorConfig upper_arm_sensor;

@@ -8,11 +8,12 @@
 
 #include "armtrack/arm/rest_detector.hpp"
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
 
 namespace armtrack::arm {
 
 struct StrapdownParams {
-  double rate_hz = 96.34;
+  double rate_hz = kDefaultRateHz;     ///< sample rate, Hz
   bool zero_velocity_updates = false;  ///< false = the thesis' plain double integration
   double bias_gain = 0.02;             ///< per rest sample, fraction of the gyro bias error removed
   double level_gain = 0.05;            ///< per rest sample, fraction of the tilt error removed

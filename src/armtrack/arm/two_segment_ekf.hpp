@@ -31,13 +31,14 @@
 #include <array>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
 
 namespace armtrack::arm {
 
 /// Noise model of the filter. Defaults model the thesis' ADIS16350 (Tables 4.6, 4.9) on a real arm.
 struct TwoSegmentEkfParams {
-  double rate_hz = 96.34;         ///< sample rate, Hz
-  double gyro_noise = 0.002;      ///< gyro white noise density, rad/s/√Hz (0.115 °/√s)
+  double rate_hz = kDefaultRateHz;  ///< sample rate, Hz
+  double gyro_noise = 0.002;        ///< gyro white noise density, rad/s/√Hz (0.115 °/√s)
   double acc_noise = 0.0006;      ///< accelerometer white noise density, m/s²/√Hz (3 mm/s/√s)
   double gyro_bias_walk = 2e-5;   ///< gyro bias random walk, rad/s/√s
   double gyro_scale_walk = 1e-6;  ///< gyro scale-factor random walk, 1/√s (slow thermal change)

@@ -10,6 +10,10 @@ namespace armtrack {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+/// Default IMU sample rate, Hz: the thesis board's 10.38 ms period (protocol's
+/// kDefaultSamplePeriodUs, 10 380 µs, is the same period in the device's whole microseconds).
+inline constexpr double kDefaultRateHz = 96.34;
+
 /// One calibrated-unit IMU sample (SI units, sensor frame).
 ///
 /// Time: `counter` is the device's sample counter and `t` the device time derived from it with the

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/scenario.hpp"
 
@@ -36,7 +37,7 @@ struct ArmJoints {
 
 struct ArmSessionParams {
   std::uint64_t seed = 1;
-  double rate_hz = 96.34;            ///< sample rate, Hz (thesis: 10.38 ms)
+  double rate_hz = kDefaultRateHz;   ///< sample rate, Hz
   int blocks = 4;                    ///< 60 s exercise blocks after the start protocol
   double block_s = 60.0;             ///< length of one exercise block, s
   double mounting_error_deg = 15.0;  ///< largest mounting error, deg (drawn in [⅓, 1]·this)

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
 
 namespace armtrack::sim {
 
@@ -89,7 +90,7 @@ struct ImuErrorProfile {
   /// Internal sample rate of the sense elements, Hz (ADIS16350 fast mode: 819.2 SPS).
   double internal_rate_hz = 819.2;
   /// Output sample rate of the board, Hz (10.38 ms in the thesis).
-  double sample_rate_hz = 96.34;
+  double sample_rate_hz = kDefaultRateHz;
   /// 1σ of the sampling instant around its nominal time, s (dsPIC timer + SPI latency).
   double sample_jitter_s = 20e-6;
   ErrorSwitches enabled;
