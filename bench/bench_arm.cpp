@@ -25,6 +25,7 @@
 #include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
 #include "armtrack/sim/cable_sensor.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 
 namespace {
 
@@ -68,7 +69,7 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   auto sc = sim::make_arm_session_scenario(p, o);
   SessionData d;
   d.session = sc.session;
-  d.config = arm::parse_arm_config(sc.scenario->arm_json(), "arm.json");
+  d.config = simulate::arm_config_of(*sc.scenario->arm_description());
   const std::size_t n = d.session->sample_count();
   d.ua.resize(n);
   d.fa.resize(n);

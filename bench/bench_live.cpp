@@ -33,6 +33,7 @@
 #include "armtrack/live/web_paths.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 
 using namespace armtrack;
 using namespace std::chrono_literals;
@@ -197,7 +198,7 @@ int main(int argc, char** argv) {
   sim::ScenarioOptions so;
   std::uint64_t replayed = 0;
   arm::ArmConfig config =
-      arm::parse_arm_config(sim::make_scenario("rehab-session", so)->arm_json());
+      simulate::arm_config_of(*sim::make_scenario("rehab-session", so)->arm_description());
   config.rate_hz = 100.0;
   live::replay_raw_log(session.recording(), config, [&](const live::LiveFrame&) { ++replayed; });
   std::printf("recording: %llu frames replayed, %llu produced live%s\n",

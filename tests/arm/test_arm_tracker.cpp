@@ -16,6 +16,7 @@
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 #include "testing.hpp"
 
 namespace armtrack::arm {
@@ -56,7 +57,7 @@ TEST(ArmCalibration, RecoversAKnownMountingFromTheStartProtocol) {
     p.seed = seed;
     p.blocks = 1;
     const sim::ArmSession s(p);
-    ArmTracker tracker(parse_arm_config(s.arm_json()));
+    ArmTracker tracker(simulate::arm_config_of(s.description()));
     run_ideal(s, tracker, 40.0);
     const CalibrationResult& c = tracker.calibration();
     ASSERT_TRUE(c.done);
@@ -150,7 +151,7 @@ TEST(HingeConstraint, CorrectsARelativeHeadingErrorOfTheForearm) {
   p.seed = 2;
   p.blocks = 1;
   const sim::ArmSession s(p);
-  const ArmConfig cfg = parse_arm_config(s.arm_json());
+  const ArmConfig cfg = simulate::arm_config_of(s.description());
   {
     const bool hinge = true;
     TwoSegmentEkfParams ep;
@@ -305,20 +306,40 @@ TEST(ArmConfig, SensorCalibrationFromAFileRelativeToArmJsonInlineKeysOverride) {
   EXPECT_THROW(read_arm_config(dir / "arm.json"), InputError);
 }
 
+TEST(ArmConfig, SimulatedSessionReadsBackAsWritten) {
+  // The arm.json `armtrack simulate` writes for a session (with an error profile's temperature
+  // coefficients) parses to the very config the live emulation uses without the file.
+  sim::ScenarioOptions so;
+  so.seed = 3;
+  const auto sc = sim::make_arm_session_scenario(sim::ArmSessionParams{}, so);
+  const ArmConfig c = simulate::arm_config_of(*sc.scenario->arm_description());
+  const ArmConfig back = parse_arm_config(arm_config_json(c));
+  EXPECT_EQ(back.rate_hz, c.rate_hz);
+  EXPECT_EQ(back.upper_arm.length_m, c.upper_arm.length_m);
+  EXPECT_EQ(back.forearm.mounting, c.forearm.mounting);
+  EXPECT_EQ(back.forearm.sensor_position_m, c.forearm.sensor_position_m);
+  EXPECT_TRUE(back.forearm.has_sensor_position);
+  EXPECT_EQ(back.upper_arm_sensor.gyro_temp_coeff, c.upper_arm_sensor.gyro_temp_coeff);
+  EXPECT_NE(c.upper_arm_sensor.gyro_temp_coeff, Vec3::Zero());
+  EXPECT_EQ(back.forearm_sensor.reference_temp_c, c.forearm_sensor.reference_temp_c);
+  EXPECT_EQ(back.hook_per_cable, c.hook_per_cable);
+  EXPECT_EQ(arm_config_json(back), arm_config_json(c));
+}
+
 TEST(ArmTracker, AppliesTheSensorCalibration) {
   // Error-free session with known offsets added; the calibration in the config removes them.
   sim::ArmSessionParams p;
   p.seed = 4;
   p.blocks = 1;
   const sim::ArmSession s(p);
-  ArmConfig config = parse_arm_config(s.arm_json());
+  ArmConfig config = simulate::arm_config_of(s.description());
   const Vec3 bias[2] = {Vec3(0.03, -0.02, 0.04), Vec3(-0.05, 0.01, 0.02)};
   const Vec3 offset[2] = {Vec3(0.2, -0.3, 0.1), Vec3(-0.1, 0.25, -0.2)};
   config.upper_arm_sensor.gyro_bias = bias[0];
   config.upper_arm_sensor.acc_offset = offset[0];
   config.forearm_sensor.gyro_bias = bias[1];
   config.forearm_sensor.acc_offset = offset[1];
-  ArmTracker with(config), without(parse_arm_config(s.arm_json()));
+  ArmTracker with(config), without(simulate::arm_config_of(s.description()));
   double worst[2] = {0, 0};
   for (std::size_t k = 0; k < s.sample_count(); ++k) {
     const double t = s.sample_time(k);
@@ -351,7 +372,7 @@ TEST(ArmTracker, ErrorFreeSessionIsTrackedToTheMillimetre) {
   p.seed = 4;
   p.blocks = 1;
   const sim::ArmSession s(p);
-  ArmTracker tracker(parse_arm_config(s.arm_json()));
+  ArmTracker tracker(simulate::arm_config_of(s.description()));
   EXPECT_LT(run_ideal(s, tracker, s.duration()), 0.002);
 }
 
@@ -361,7 +382,7 @@ TEST(ArmTracker, ThesisErrorModelSessionStaysWithinAFewCentimetres) {
   sim::ArmSessionParams p;
   p.blocks = 1;
   auto sc = sim::make_arm_session_scenario(p, o);
-  ArmTracker tracker(parse_arm_config(sc.scenario->arm_json()));
+  ArmTracker tracker(simulate::arm_config_of(*sc.scenario->arm_description()));
   sim::BoardSource& src = sc.scenario->source();
   double sum = 0, n = 0;
   for (std::size_t k = 0; k < sc.session->sample_count(); ++k) {
@@ -391,7 +412,7 @@ namespace {
 /// session whose gyros report (1 + scale)·ω.
 double run_scaled(const sim::ArmSession& s, const std::array<Vec3, 2>& scale,
                   const ArmTrackerParams& params, std::array<Vec3, 2>* estimate) {
-  ArmTracker tracker(parse_arm_config(s.arm_json()), params);
+  ArmTracker tracker(simulate::arm_config_of(s.description()), params);
   double sum = 0, n = 0;
   for (std::size_t k = 0; k < s.sample_count(); ++k) {
     const double t = s.sample_time(k);

@@ -23,6 +23,7 @@
 #include "armtrack/live/server.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 #include "testing.hpp"
 
 namespace armtrack {
@@ -175,7 +176,7 @@ TEST(LiveServe, StreamsTheEmulatedBoardAndMatchesTheOfflineReplay) {
   sim::ScenarioOptions so;
   so.seed = 1;
   const auto scenario = sim::make_scenario("rehab-session", so);
-  arm::ArmConfig config = arm::parse_arm_config(scenario->arm_json());
+  arm::ArmConfig config = simulate::arm_config_of(*scenario->arm_description());
   config.rate_hz = 1e6 / std::lround(1e6 / scenario->rate_hz());
   std::map<std::uint64_t, live::LiveFrame> offline;
   live::replay_raw_log(logs[0], config, [&](const live::LiveFrame& f) { offline[f.seq] = f; });
@@ -201,9 +202,7 @@ TEST(LiveServe, StreamsTheEmulatedBoardAndMatchesTheOfflineReplay) {
   const auto conv = testing::run_armtrack("convert --input '" + logs[0].string() + "' --output '" +
                                           stem.string() + "'");
   ASSERT_EQ(conv.exit_code, 0) << conv.output;
-  json arm_json = json::parse(scenario->arm_json());
-  arm_json["rate_hz"] = config.rate_hz;
-  std::ofstream(dir / "arm.json") << arm_json.dump();
+  std::ofstream(dir / "arm.json") << arm::arm_config_json(config);
   const auto arm = testing::run_armtrack("arm --input '" + stem.string() + ".csv' --config '" +
                                          (dir / "arm.json").string() + "' --output '" +
                                          (dir / "poses.csv").string() + "'");

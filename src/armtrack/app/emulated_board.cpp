@@ -6,6 +6,7 @@
 #include "armtrack/core/error.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/sim/virtual_device.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 
 namespace armtrack::app {
 
@@ -63,12 +64,12 @@ std::vector<std::string> EmulatedBoard::segments() const {
 }
 
 arm::ArmConfig EmulatedBoard::default_arm_config() const {
-  const std::string json = source_->scenario().arm_json();
-  if (json.empty()) {
+  const auto arm = source_->scenario().arm_description();
+  if (!arm) {
     throw UsageError("scenario '" + scenario_ +
                      "' is not an arm session (no arm.json); choose e.g. rehab-session");
   }
-  return arm::parse_arm_config(json, "scenario " + scenario_);
+  return simulate::arm_config_of(*arm);
 }
 
 double EmulatedBoard::default_rate_hz() const {

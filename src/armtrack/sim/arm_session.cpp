@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <random>
 
 #include "armtrack/core/units.hpp"
@@ -363,31 +362,20 @@ BoardReading ArmSession::ideal_reading(std::size_t k) const {
   return out;
 }
 
-std::string ArmSession::arm_json() const {
-  using nlohmann::json;
-  const auto mat = [](const Eigen::Matrix3d& m) {
-    json rows = json::array();
-    for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
-    return rows;
-  };
+ArmDescription ArmSession::description() const {
   const auto rounded = [](const Vec3& v) {
-    return json::array({std::round(v.x() * 100) / 100, std::round(v.y() * 100) / 100,
-                        std::round(v.z() * 100) / 100});
+    return Vec3(std::round(v.x() * 100) / 100, std::round(v.y() * 100) / 100,
+                std::round(v.z() * 100) / 100);
   };
-  json j;
-  j["rate_hz"] = params_.rate_hz;
-  const char* names[2] = {"upper_arm", "forearm"};
+  ArmDescription d;
+  d.rate_hz = params_.rate_hz;
   for (int s = 0; s < 2; ++s) {
-    j["segments"][names[s]] = {{"length_m", length_[s]},
-                               {"mounting", mat(nominal_mounting())},
-                               {"sensor_position_m", rounded(sensor_pos_[s])}};
-    j["sensors"][names[s]] = {{"gyro_temp_coeff", {0.0, 0.0, 0.0}},
-                              {"acc_temp_coeff", {0.0, 0.0, 0.0}},
-                              {"reference_temp_c", 25.0}};
+    d.segments[s].length_m = length_[s];
+    d.segments[s].mounting = nominal_mounting();
+    d.segments[s].sensor_position_m = rounded(sensor_pos_[s]);
   }
-  j["hook"] = {{"hook_per_cable", params_.hook_per_cable}};
-  j["start"] = "npose-elbow-shoulder";
-  return j.dump(2) + "\n";
+  d.hook_per_cable = params_.hook_per_cable;
+  return d;
 }
 
 std::vector<std::string> arm_truth_columns() {
@@ -466,20 +454,16 @@ class ArmSensorMotion : public RigidMotion {
   int seg_;
 };
 
-std::string with_temp_coeffs(const std::string& arm_json, const ImuErrorProfile& profile,
-                             bool errors) {
+ArmDescription with_temp_coeffs(ArmDescription d, const ImuErrorProfile& profile, bool errors) {
   // The error profile's linear temperature coefficients are what a calibration (issue 5) would
   // have measured for the board; arm.json carries them for the tracker's compensation.
-  nlohmann::json j = nlohmann::json::parse(arm_json);
-  for (const char* seg : {"upper_arm", "forearm"}) {
-    const bool on = errors && profile.enabled.temperature;
-    const Vec3 g = on ? profile.gyro.temp_coeff : Vec3::Zero();
-    const Vec3 a = on ? profile.acc.temp_coeff : Vec3::Zero();
-    j["sensors"][seg]["gyro_temp_coeff"] = {g.x(), g.y(), g.z()};
-    j["sensors"][seg]["acc_temp_coeff"] = {a.x(), a.y(), a.z()};
-    j["sensors"][seg]["reference_temp_c"] = profile.reference_temp_c;
+  const bool on = errors && profile.enabled.temperature;
+  for (ArmDescription::Segment& seg : d.segments) {
+    seg.gyro_temp_coeff = on ? profile.gyro.temp_coeff : Vec3::Zero();
+    seg.acc_temp_coeff = on ? profile.acc.temp_coeff : Vec3::Zero();
+    seg.reference_temp_c = profile.reference_temp_c;
   }
-  return j.dump(2) + "\n";
+  return d;
 }
 
 }  // namespace
@@ -505,7 +489,7 @@ ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
   setup.cable_pull_mm = [session](double t) { return session->truth(t).cable_mm; };
   setup.cable.hook_per_cable = params.hook_per_cable;
   setup.duration = session->duration();
-  setup.arm_json = with_temp_coeffs(session->arm_json(), options.profile, options.errors);
+  setup.arm = with_temp_coeffs(session->description(), options.profile, options.errors);
   setup.extra_truth_columns = arm_truth_columns();
   setup.extra_truth = [session](double t, std::vector<double>& row) {
     append_arm_truth_row(session->truth(t), row);

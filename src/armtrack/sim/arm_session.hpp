@@ -23,6 +23,7 @@
 
 #include "armtrack/core/rotation.hpp"
 #include "armtrack/core/sample.hpp"
+#include "armtrack/sim/arm_description.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/scenario.hpp"
 
@@ -101,10 +102,10 @@ class ArmSession {
   const Vec3& sensor_position(int segment) const { return sensor_pos_[segment]; }
   /// Sensor → body orientation of IMU `segment` (0 upper arm, 1 forearm) at time t.
   Quat sensor_orientation(int segment, double t) const;
-  /// arm.json (design.md) for this session: lengths, nominal mountings, rounded sensor
-  /// positions ("sensor_position_m", to the centimetre as a clinician would measure), zero
-  /// temperature coefficients (the error model's writer fills them), hook transfer.
-  std::string arm_json() const;
+  /// What arm.json records of this session: lengths, nominal mountings, sensor positions rounded
+  /// to the centimetre (as a clinician would measure them), zero temperature coefficients (the
+  /// scenario fills in its error profile's), hook transfer.
+  ArmDescription description() const;
 
   static constexpr int kUpperArm = 0;
   static constexpr int kForearm = 1;

@@ -13,10 +13,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "armtrack/sim/arm_description.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/cable_sensor.hpp"
 #include "armtrack/sim/imu_error_model.hpp"
@@ -57,8 +59,8 @@ class Scenario {
   /// Columns of the truth CSV (the first is "t") and one row of it.
   virtual std::vector<std::string> truth_columns() const = 0;
   virtual void truth_row(double t, std::vector<double>& row) const = 0;
-  /// Content of arm.json (design.md) for arm scenarios; "" otherwise.
-  virtual std::string arm_json() const { return {}; }
+  /// What arm.json records of an arm scenario (simulate/ writes the file); empty otherwise.
+  virtual std::optional<ArmDescription> arm_description() const { return std::nullopt; }
   /// The error model of IMU `imu` (its drawn device errors are part of the truth).
   virtual const ImuErrorModel& error_model(int imu) const = 0;
 };
@@ -77,7 +79,7 @@ struct MotionScenarioSetup {
   double duration = 0.0;
   /// Output sample rate, Hz; 0 = the profile's sample_rate_hz.
   double rate_hz = 0.0;
-  std::string arm_json;
+  std::optional<ArmDescription> arm;  ///< arm scenarios: what their arm.json records
   /// Extra truth columns (after the per-IMU ones) and their values at t.
   std::vector<std::string> extra_truth_columns;
   std::function<void(double t, std::vector<double>& row)> extra_truth;
@@ -104,7 +106,7 @@ class MotionScenario : public Scenario {
   ImuTruth imu_truth(int imu, double t) const override;
   std::vector<std::string> truth_columns() const override;
   void truth_row(double t, std::vector<double>& row) const override;
-  std::string arm_json() const override { return setup_.arm_json; }
+  std::optional<ArmDescription> arm_description() const override { return setup_.arm; }
   const ImuErrorModel& error_model(int imu) const override;
   /// The cable model (its current rest point is part of the truth).
   const CableSensorModel& cable_model() const;

@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "armtrack/arm/arm_config.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/io/atomic_file.hpp"
 #include "armtrack/io/csv.hpp"
@@ -14,6 +15,7 @@
 #include "armtrack/protocol/device_codec.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/sim/virtual_device.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 
 namespace armtrack::simulate {
 namespace {
@@ -177,7 +179,8 @@ ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& h
   device_bin.commit();
   write_text(dir / "profile.json", profile.to_json_text());
   write_text(dir / "truth.json", truth_json(run, *sc, profile));
-  if (const std::string arm = sc->arm_json(); !arm.empty()) write_text(dir / "arm.json", arm);
+  if (const auto arm = sc->arm_description())
+    write_text(dir / "arm.json", arm::arm_config_json(arm_config_of(*arm)));
   result.duration_s = duration;
   result.rate_hz = 1e6 / fw.sample_period_us;
   return result;
