@@ -10,3 +10,5 @@ foreach(_src ${_benches})
   target_compile_definitions(${_name} PRIVATE ARMTRACK_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     ARMTRACK_DATA_DIR="${ARMTRACK_DATA_DIR}")
 endforeach()
+# bench_live runs a live session on the emulated board, wired in as `armtrack demo` does it.
+target_sources(bench_live PRIVATE "${PROJECT_SOURCE_DIR}/src/armtrack/app/emulated_board.cpp")

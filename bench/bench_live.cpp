@@ -26,12 +26,14 @@
 #include <thread>
 #include <vector>
 
+#include "armtrack/app/emulated_board.hpp"
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/live/live_session.hpp"
 #include "armtrack/live/pose_chain.hpp"
 #include "armtrack/live/web_paths.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 
 using namespace armtrack;
 using namespace std::chrono_literals;
@@ -163,14 +165,14 @@ int main(int argc, char** argv) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("bench-live-" + std::to_string(::getpid()));
   live::LiveSessionSettings s;
-  s.scenario = "rehab-session";
   s.rate_hz = 100.0;
   s.record_dir = dir;
   s.server.port = 0;
   s.server.token = kToken;
   s.server.web_root = live::default_web_root();
   s.server.node_modules = live::default_node_modules();
-  live::LiveSession session(s);
+  app::EmulatedBoard board("rehab-session", 1);
+  live::LiveSession session(s, board);
   session.start();
   // Steady state: the arm tracker replays the buffered start protocol once when calibration
   // completes (≈ 30 s in) — a one-off stall of the processing thread, measured separately.
@@ -196,7 +198,7 @@ int main(int argc, char** argv) {
   sim::ScenarioOptions so;
   std::uint64_t replayed = 0;
   arm::ArmConfig config =
-      arm::parse_arm_config(sim::make_scenario("rehab-session", so)->arm_json());
+      simulate::arm_config_of(*sim::make_scenario("rehab-session", so)->arm_description());
   config.rate_hz = 100.0;
   live::replay_raw_log(session.recording(), config, [&](const live::LiveFrame&) { ++replayed; });
   std::printf("recording: %llu frames replayed, %llu produced live%s\n",

@@ -20,8 +20,10 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/live/pose_chain.hpp"
+#include "armtrack/live/server.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 #include "testing.hpp"
 
 namespace armtrack {
@@ -174,7 +176,7 @@ TEST(LiveServe, StreamsTheEmulatedBoardAndMatchesTheOfflineReplay) {
   sim::ScenarioOptions so;
   so.seed = 1;
   const auto scenario = sim::make_scenario("rehab-session", so);
-  arm::ArmConfig config = arm::parse_arm_config(scenario->arm_json());
+  arm::ArmConfig config = simulate::arm_config_of(*scenario->arm_description());
   config.rate_hz = 1e6 / std::lround(1e6 / scenario->rate_hz());
   std::map<std::uint64_t, live::LiveFrame> offline;
   live::replay_raw_log(logs[0], config, [&](const live::LiveFrame& f) { offline[f.seq] = f; });
@@ -200,9 +202,7 @@ TEST(LiveServe, StreamsTheEmulatedBoardAndMatchesTheOfflineReplay) {
   const auto conv = testing::run_armtrack("convert --input '" + logs[0].string() + "' --output '" +
                                           stem.string() + "'");
   ASSERT_EQ(conv.exit_code, 0) << conv.output;
-  json arm_json = json::parse(scenario->arm_json());
-  arm_json["rate_hz"] = config.rate_hz;
-  std::ofstream(dir / "arm.json") << arm_json.dump();
+  std::ofstream(dir / "arm.json") << arm::arm_config_json(config);
   const auto arm = testing::run_armtrack("arm --input '" + stem.string() + ".csv' --config '" +
                                          (dir / "arm.json").string() + "' --output '" +
                                          (dir / "poses.csv").string() + "'");
@@ -257,6 +257,29 @@ TEST(LiveServe, RefusesRequestsWithoutTheToken) {
   }
   EXPECT_EQ(serve.interrupt(), 0) << serve.output();
   EXPECT_NE(serve.output().find("refused GET"), std::string::npos) << serve.output();
+}
+
+TEST(LiveDemo, TakesAFreePortWhenItsPortIsInUse) {
+  live::ServerConfig busy_cfg;
+  busy_cfg.port = 0;
+  live::Server busy(busy_cfg);
+  const std::string busy_port = std::to_string(busy.port());
+  testing::TempDir dir;
+  Process demo({"demo", "--http-port", busy_port, "--token", kToken, "--record-dir",
+                (dir / "rec").string(), "--seconds", "30"});
+  const auto m = demo.wait_for(std::regex(R"(viewer: http://127\.0\.0\.1:(\d+)/\?token=)"), 30s);
+  ASSERT_FALSE(m.empty()) << demo.output();
+  EXPECT_NE(m[1].str(), busy_port);
+  EXPECT_NE(demo.output().find("cannot listen on 127.0.0.1:" + busy_port), std::string::npos)
+      << demo.output();
+  EXPECT_NE(demo.output().find("using a free port instead"), std::string::npos) << demo.output();
+  EXPECT_EQ(demo.interrupt(), 0) << demo.output();
+  // serve does not: the port it was given is the one its clients expect.
+  const auto r = testing::run_armtrack("serve --emulate --http-port " + busy_port +
+                                       " --record-dir " + (dir / "rec").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot listen on 127.0.0.1:" + busy_port), std::string::npos)
+      << r.output;
 }
 
 TEST(LiveServe, BadUsageExitsTwo) {

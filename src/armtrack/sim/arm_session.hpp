@@ -22,6 +22,8 @@
 #include <vector>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
+#include "armtrack/sim/arm_description.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/scenario.hpp"
 
@@ -36,7 +38,7 @@ struct ArmJoints {
 
 struct ArmSessionParams {
   std::uint64_t seed = 1;
-  double rate_hz = 96.34;            ///< sample rate, Hz (thesis: 10.38 ms)
+  double rate_hz = kDefaultRateHz;   ///< sample rate, Hz
   int blocks = 4;                    ///< 60 s exercise blocks after the start protocol
   double block_s = 60.0;             ///< length of one exercise block, s
   double mounting_error_deg = 15.0;  ///< largest mounting error, deg (drawn in [⅓, 1]·this)
@@ -100,10 +102,10 @@ class ArmSession {
   const Vec3& sensor_position(int segment) const { return sensor_pos_[segment]; }
   /// Sensor → body orientation of IMU `segment` (0 upper arm, 1 forearm) at time t.
   Quat sensor_orientation(int segment, double t) const;
-  /// arm.json (design.md) for this session: lengths, nominal mountings, rounded sensor
-  /// positions ("sensor_position_m", to the centimetre as a clinician would measure), zero
-  /// temperature coefficients (the error model's writer fills them), hook transfer.
-  std::string arm_json() const;
+  /// What arm.json records of this session: lengths, nominal mountings, sensor positions rounded
+  /// to the centimetre (as a clinician would measure them), zero temperature coefficients (the
+  /// scenario fills in its error profile's), hook transfer.
+  ArmDescription description() const;
 
   static constexpr int kUpperArm = 0;
   static constexpr int kForearm = 1;

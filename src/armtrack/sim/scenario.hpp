@@ -13,11 +13,13 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include "armtrack/sim/arm_description.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/cable_sensor.hpp"
 #include "armtrack/sim/imu_error_model.hpp"
@@ -58,8 +60,11 @@ class Scenario {
   /// Columns of the truth CSV (the first is "t") and one row of it.
   virtual std::vector<std::string> truth_columns() const = 0;
   virtual void truth_row(double t, std::vector<double>& row) const = 0;
-  /// Content of arm.json (design.md) for arm scenarios; "" otherwise.
-  virtual std::string arm_json() const { return {}; }
+  /// What arm.json records of an arm scenario (simulate/ writes the file); empty otherwise.
+  virtual std::optional<ArmDescription> arm_description() const { return std::nullopt; }
+  /// Further top-level keys of the scenario's arm.json, as the text of a JSON object (e.g. a
+  /// training session's {"training": {"seed", "mode"}}); "" for none.
+  virtual std::string arm_json_additions() const { return {}; }
   /// Further files a run writes into the output folder, name → content (e.g. a training
   /// session's plan.json and truth_trials.csv); none by default.
   virtual std::vector<std::pair<std::string, std::string>> extra_files() const { return {}; }
@@ -81,7 +86,8 @@ struct MotionScenarioSetup {
   double duration = 0.0;
   /// Output sample rate, Hz; 0 = the profile's sample_rate_hz.
   double rate_hz = 0.0;
-  std::string arm_json;
+  std::optional<ArmDescription> arm;  ///< arm scenarios: what their arm.json records
+  std::string arm_json_additions;     ///< Scenario::arm_json_additions()
   /// Scenario::extra_files(): name → content.
   std::vector<std::pair<std::string, std::string>> extra_files;
   /// Extra truth columns (after the per-IMU ones) and their values at t.
@@ -110,7 +116,8 @@ class MotionScenario : public Scenario {
   ImuTruth imu_truth(int imu, double t) const override;
   std::vector<std::string> truth_columns() const override;
   void truth_row(double t, std::vector<double>& row) const override;
-  std::string arm_json() const override { return setup_.arm_json; }
+  std::optional<ArmDescription> arm_description() const override { return setup_.arm; }
+  std::string arm_json_additions() const override { return setup_.arm_json_additions; }
   std::vector<std::pair<std::string, std::string>> extra_files() const override {
     return setup_.extra_files;
   }

@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "armtrack/arm/arm_config.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/io/atomic_file.hpp"
 #include "armtrack/io/csv.hpp"
@@ -14,6 +15,7 @@
 #include "armtrack/protocol/device_codec.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/sim/virtual_device.hpp"
+#include "armtrack/simulate/simulated_arm.hpp"
 #include "armtrack/simulate/training_patient.hpp"
 
 namespace armtrack::simulate {
@@ -53,6 +55,14 @@ std::string truth_json(const ScenarioRun& run, const sim::Scenario& sc,
         {"reference_temp_c", p.reference_temp_c}};
   }
   j["imus"] = imus;
+  return j.dump(2) + "\n";
+}
+
+/// arm.json text with the scenario's further top-level keys (unchanged when there are none).
+std::string with_additions(const std::string& arm_json, const std::string& additions) {
+  if (additions.empty()) return arm_json;
+  nlohmann::json j = nlohmann::json::parse(arm_json);
+  j.update(nlohmann::json::parse(additions));
   return j.dump(2) + "\n";
 }
 
@@ -179,7 +189,10 @@ ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& h
   device_bin.commit();
   write_text(dir / "profile.json", profile.to_json_text());
   write_text(dir / "truth.json", truth_json(run, *sc, profile));
-  if (const std::string arm = sc->arm_json(); !arm.empty()) write_text(dir / "arm.json", arm);
+  if (const auto arm = sc->arm_description()) {
+    write_text(dir / "arm.json", with_additions(arm::arm_config_json(arm_config_of(*arm)),
+                                                sc->arm_json_additions()));
+  }
   for (const auto& [name, content] : sc->extra_files()) write_text(dir / name, content);
   result.duration_s = duration;
   result.rate_hz = 1e6 / fw.sample_period_us;

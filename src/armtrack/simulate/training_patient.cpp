@@ -374,9 +374,10 @@ std::unique_ptr<sim::Scenario> make_training_session(const sim::ScenarioOptions&
   const TrainingSessionTruth truth = simulate_training_session(arm, p);
   sim::MotionScenarioSetup setup = sim::arm_session_setup(truth.session, options);
   // arm.json carries the engine's seed and mode: `armtrack train` re-scores with the same targets.
-  nlohmann::json j = nlohmann::json::parse(setup.arm_json);
-  j["training"] = offline::training_section_json(p.engine_seed, truth.workspace.mode());
-  setup.arm_json = j.dump(2) + "\n";
+  setup.arm_json_additions =
+      nlohmann::json{
+          {"training", offline::training_section_json(p.engine_seed, truth.workspace.mode())}}
+          .dump();
   setup.extra_files = {{"plan.json", train::plan_to_json(p.plan).dump(2) + "\n"},
                        {"truth_trials.csv", offline::trials_csv(truth.trials)}};
   return std::make_unique<sim::MotionScenario>(std::move(setup), options);
