@@ -1,9 +1,5 @@
-// `armtrack demo`: the README's main job. The emulated sensor board plays a rehabilitation
-// session (the `rehab-session` scenario: still N-pose, elbow and shoulder cycles, then reaching,
-// hand-to-mouth and pronation exercises) on a pseudo-terminal; the real serial path acquires it,
-// the arm tracker follows it, and the live server shows it in the browser viewer. Prints the
-// viewer and WebSocket URLs; --open starts a browser. Ctrl-C stops cleanly. The same session
-// machinery as `armtrack serve --emulate` (app/live_options.hpp, live/live_session.hpp).
+// `armtrack demo`: the emulated board plays the `rehab-session` scenario on a pty; it is acquired,
+// tracked and shown in the browser viewer. See docs/streaming.md (and the README).
 #include "armtrack/app/command.hpp"
 #include "armtrack/app/emulated_board.hpp"
 #include "armtrack/app/live_options.hpp"

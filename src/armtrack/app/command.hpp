@@ -1,11 +1,5 @@
-// Subcommand registration. Each cmd_<name>.cpp defines one subcommand and registers it with
-//
-//   static const armtrack::app::Registration reg{"orient", "Estimate orientation from an IMU file",
-//       [](CLI::App& sub) { ...add options...; return [=] { ...run...; return 0; }; }};
-//
-// The setup function adds the options to `sub` and returns the action to run when the subcommand
-// is chosen. The action returns the exit code (0 on success) or throws armtrack::InputError (exit
-// 1, one line on stderr) or armtrack::UsageError (exit 2).
+// Subcommand registration: each cmd_<name>.cpp registers one subcommand with a static Registration.
+// See docs/design.md, 'Command-line contract'.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,7 +1,5 @@
-// Rotation helpers on Eigen. Conventions (design.md): Hamilton quaternions, stored and printed
-// w, x, y, z; q rotates sensor-frame vectors into the earth frame (ENU): v_e = q ⊗ v_s ⊗ q*.
-// Eigen::Quaterniond follows the same Hamilton convention; mind that its constructor takes
-// (w, x, y, z) but coeffs() stores (x, y, z, w).
+// Rotation helpers on Eigen: Hamilton quaternions w, x, y, z; q rotates sensor → earth (ENU).
+// Mind Eigen's coeffs() order (x, y, z, w); see docs/design.md, 'Conventions'.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,13 +1,5 @@
-// The sensor board's firmware: sampler, packetiser and serial menu over the HAL.
-//
-// Main loop: call poll() whenever something may have happened (a byte arrived, the tick passed
-// next_wakeup_us()). No heap, no exceptions, no threads: builds with -fno-exceptions.
-//
-// Serial menu (docs/protocol.md): line commands ended by CR or LF, answered "OK ..." or
-// "ERR ...". An empty line or "menu" prints the menu; while not streaming typed characters are
-// echoed. Commands: rate <Hz>, period <µs>, range 75|150|300, filter <log2 taps>,
-// mode ascii|binary, format thesis|armtrack, imus 1..4, start, stop, status, menu.
-// '$' is ignored (an RN-41 escape "$$$" that reaches the board must not start a command).
+// The sensor board's firmware: sampler, packetiser and serial menu over the HAL; no heap, no
+// exceptions, no threads. See docs/protocol.md, 'The serial menu'.
 #pragma once
 
 #include <array>

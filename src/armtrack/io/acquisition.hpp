@@ -1,24 +1,5 @@
-// Serial acquisition: the PC side of the board's link, as the thesis' PC program does it (§3.4.2),
-// one code path for /dev/rfcomm0, /dev/ttyUSB0 and the emulator's pty.
-//
-//   io::AcquisitionSettings s;  s.port = "/dev/rfcomm0";
-//   io::Acquisition acq(s);
-//   acq.on_sample([](const ImuSample& x) { ... });     // SI units, host_time stamped
-//   acq.start();                                       // opens the port (throws InputError)
-//   ... acq.stats() ...
-//   acq.stop();
-//
-// Link negotiation (every (re)connect): "$$$" — if an RN-41 answers "CMD", query the link
-// ("GK"), connect if needed ("C[,address]") and leave command mode ("---"); then "stop" the
-// board (it may still be streaming), send the configuration (period, range, filter, format,
-// mode, imus — each must answer "OK"), and "start". A stream that stops (no good frame for
-// `data_timeout`) or a port that fails triggers reconnect attempts; after `max_reconnects`
-// failed attempts in a row the acquisition ends in state kFailed with a one-line error().
-//
-// Threading contract: start() and stop() are called from one controlling thread. The
-// acquisition runs on its own thread; the callbacks are called on that thread, in order, and
-// must not block for long (copy the sample into a queue). stats(), state() and error() may be
-// called from any thread at any time. The callbacks must be set before start().
+// Serial acquisition, the PC side of the board's link (thesis §3.4.2): one code path for rfcomm,
+// USB serial and the emulator's pty; samples in SI. See docs/acquisition.md, 'Link negotiation'.
 #pragma once
 
 #include <atomic>

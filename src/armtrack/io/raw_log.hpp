@@ -1,15 +1,5 @@
-// The crash-safe raw log (.atlog): everything the port delivered, append-only, in checksummed
-// records, so that a recording killed at any moment (kill -9, power) still reads up to its last
-// complete record. `armtrack convert` decodes it with the same decoder as the live path.
-//
-// File: the 8-byte magic "ATLOG1\n\0", then records
-//   u32 payload length (LE) | u32 CRC-32 of type+payload (LE) | u8 type | payload
-// Types: 1 = config (JSON text: wire format, period, range, imus, port), 2 = serial bytes
-// (u64 host receive time in ns since the recording started (LE), then the bytes),
-// 3 = stream start (the board was told to start; the decoder resets).
-// The writer issues one write(2) per record (no buffering in the process), so a killed process
-// loses nothing the port delivered; it fdatasyncs every `sync_interval` (default 1 s) against
-// power loss.
+// The crash-safe raw log (.atlog): every byte the port delivered, in append-only checksummed
+// records. See docs/acquisition.md, 'Raw log format'.
 #pragma once
 
 #include <chrono>

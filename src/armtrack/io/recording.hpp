@@ -1,9 +1,5 @@
-// Writing a session: the IMU CSV (design.md), the thesis' text format (§3.4.2: a header row
-// naming each column, raw device values, tab-separated) — from live samples (`armtrack record`)
-// or from a raw log (`armtrack convert`), one code path.
-//
-// Naming: --output session → session.csv (IMU CSV, SI), session.txt (thesis text), session.atlog
-// (raw log). An --output ending in .csv/.txt/.atlog is treated as the stem.
+// Writing a session (IMU CSV in SI units, the thesis' text format) from live samples or a raw log,
+// one code path. See docs/acquisition.md, '`armtrack record`'.
 #pragma once
 
 #include <atomic>

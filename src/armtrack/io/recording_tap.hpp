@@ -1,7 +1,5 @@
-// The recording tap: the bytes the acquisition thread reads (Acquisition::on_raw) go into the
-// session's raw log (.atlog) — the configuration the board confirmed at every stream start,
-// then the serial data — and, for `armtrack record`, decoded into session.csv/.txt as well.
-// The live pipeline and `armtrack record` both record through this class.
+// The recording tap: the acquisition's raw bytes into the session's raw log and, for `armtrack
+// record`, decoded into session.csv/.txt. See docs/acquisition.md, 'APIs for other modules'.
 #pragma once
 
 #include <chrono>

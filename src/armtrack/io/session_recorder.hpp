@@ -1,11 +1,5 @@
-// Recording a session from the sensor board (`armtrack record`): the acquisition (port or the
-// emulator's pty) with the recording tap writing session.csv, session.txt and session.atlog.
-//
-//   io::SessionRecorder rec(acquisition_settings, io::session_paths(out), config, max_rows);
-//   rec.start();                                   // opens the port (throws InputError)
-//   while (!rec.done()) { ... rec.stats(), rec.rows() ... }
-//   rec.stop();
-//   rec.finish();                                  // the files into place, or the failure
+// Recording a session from the sensor board (`armtrack record`): acquisition plus recording tap.
+// See docs/acquisition.md, 'APIs for other modules'.
 #pragma once
 
 #include <cstdint>

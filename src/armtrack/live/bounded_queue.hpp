@@ -1,7 +1,5 @@
-// A bounded queue whose producer never waits: when the queue is full the oldest element is
-// dropped and counted. The live pipeline puts one between acquisition and processing so that a
-// slow consumer loses frames instead of stalling the serial port (issue 7: "acquisition never
-// waits for a consumer").
+// A bounded queue whose producer never waits: when full, the oldest element is dropped and counted.
+// See docs/streaming.md, 'Pipeline and threads'.
 #pragma once
 
 #include <chrono>

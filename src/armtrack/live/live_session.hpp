@@ -1,7 +1,5 @@
-// A whole live session as `armtrack serve` and `armtrack demo` run it: the board (a BoardLink: a
-// serial port, or the emulated board app/ puts on a pseudo-terminal — the same serial code reads
-// either), the pipeline with its recording, the HTTP/WebSocket server and the optional OSC and
-// MQTT sinks.
+// A whole live session (`armtrack serve`, `armtrack demo`): board link, pipeline, server, sinks.
+// See docs/streaming.md, 'Code'.
 #pragma once
 
 #include <filesystem>

@@ -1,9 +1,5 @@
-// MQTT publishing (libmosquitto) to an existing broker, so that many patients and therapists
-// across sites fan out through the broker rather than through this process. Topics carry only
-// the random session id, never a patient name (docs/streaming.md "MQTT").
-//
-//   <prefix>/<session>/pose     every n-th stream message (the WebSocket JSON), QoS 0
-//   <prefix>/<session>/status   retained: {"online":true,…hello…}; last will {"online":false}
+// MQTT publishing (libmosquitto) to an existing broker; topics carry only the random session id.
+// See docs/streaming.md, 'MQTT'.
 #pragma once
 
 #include <atomic>

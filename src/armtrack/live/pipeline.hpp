@@ -1,12 +1,5 @@
-// The live pipeline: serial acquisition (io::Acquisition: port or the emulator's pty, link
-// negotiation, decoder, device codec) → PoseChain (arm tracker) → sinks, with the raw-log
-// recorder on every session.
-//
-// Threads: the acquisition thread only records the raw bytes and copies each sample into a
-// bounded queue, so it never waits for a consumer; the processing thread runs the arm tracker,
-// encodes each frame once and hands it to the sinks, which must not block either (the WebSocket
-// server queues per client, MQTT and OSC send asynchronously). If processing ever falls behind,
-// the queue drops its oldest samples and counts them (`dropped`); the recording keeps them all.
+// The live pipeline: acquisition → PoseChain (arm tracker) → sinks, with the raw-log recorder.
+// See docs/streaming.md, 'Pipeline and threads'.
 #pragma once
 
 #include <atomic>

@@ -1,8 +1,5 @@
-// From decoded samples to stream frames: the samples of one sample counter from both IMUs are
-// gathered and fed to the arm tracker (temperature compensation, start-protocol calibration,
-// two-segment filter, kinematic chain — arm/arm_tracker.hpp, the class `armtrack arm` uses too).
-// The live pipeline and the replay of a recorded session both go through this class, so a
-// recording replayed offline gives the poses the viewers saw.
+// From decoded samples to stream frames through the arm tracker; live and replay share this chain.
+// See docs/streaming.md, 'Pipeline and threads'.
 #pragma once
 
 #include <array>

@@ -1,12 +1,5 @@
-// The HTTP + WebSocket sink: serves the viewer (web/ and its three.js / uPlot libraries from
-// node_modules) and streams JSON messages to every connected client. Boost.Beast lives only in
-// server*.cpp and server_impl.hpp; this header is cheap to include.
-//
-// Security model (docs/streaming.md): binds 127.0.0.1 unless told otherwise; every HTTP request
-// and every WebSocket handshake must carry the access token (query `token=`, header
-// `Authorization: Bearer`, or the cookie the server sets on the first authorised page load);
-// WebSocket handshakes from a browser must come from the server's own origin or an allowed one;
-// TLS when a certificate is given. Hostile input costs a log line, never the process.
+// The HTTP + WebSocket sink: serves the viewer and streams JSON to every client; Beast stays in
+// server*.cpp. See docs/streaming.md, 'Security model' and 'The stream'.
 #pragma once
 
 #include <chrono>

@@ -1,7 +1,5 @@
-// Grouping the frames of several IMUs by the device's sample counter: the board sends one frame
-// per IMU per counter, in sensor order; the samples of one counter form one multi-segment
-// sample. A group is closed when every slot is filled or when a different counter shows that
-// the missing frames were lost (the group then comes out incomplete).
+// Groups the frames of several IMUs by the device's sample counter into multi-segment samples
+// (incomplete when a frame was lost). See docs/protocol.md, 'armtrack format'.
 #pragma once
 
 #include <array>

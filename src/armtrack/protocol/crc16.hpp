@@ -1,7 +1,5 @@
-// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection): the armtrack frame's check.
-// Its Hamming distance 4 over a frame of this length catches every 1-, 2- and 3-bit error and
-// every burst up to 16 bits. Table-driven (a 512-byte constexpr table, built at compile time) so
-// the decoder runs far past 100 MB/s; the firmware shares it (no heap, fits in flash).
+// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection), the armtrack frame's check;
+// table-driven, shared with the firmware. See docs/protocol.md, 'armtrack format'.
 #pragma once
 
 #include <array>

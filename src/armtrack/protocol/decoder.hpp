@@ -1,14 +1,5 @@
 // Streaming frame decoder with resynchronisation and lost-frame counting.
-//
-// Feed it bytes in chunks of any size (a frame may be split across calls). It finds frames by
-// header, fixed length or line end, footer, field ranges and (armtrack format) CRC. After
-// anything that is not a good frame — dropped bytes, bit flips, garbage, menu text, a
-// truncated frame, a device reset mid-frame — it slides forward one byte and looks for the next
-// header, so good frames around the damage are kept. It never reads outside its buffers: the
-// carried-over tail is bounded by the largest frame.
-//
-// Lost frames: armtrack format from the per-sensor 16-bit counter (gaps, unwrapped to 32
-// bits); thesis format (no counter) estimated from the bytes skipped in each damaged stretch.
+// See docs/protocol.md, 'Decoder'.
 #pragma once
 
 #include <array>

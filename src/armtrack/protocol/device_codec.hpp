@@ -1,11 +1,5 @@
-// The device codec: raw ADIS16350/CS109AV values ↔ SI units, the one place where LSB,
-// degrees, g and the device's sign convention are converted (design.md).
-//
-// Scales (ADIS16350 datasheet, thesis §3.3.1/§3.4.3): gyro 0.07326/0.03663/0.01832 °/s per LSB
-// for ±300/150/75 °/s; accelerometer 2.522 mg per LSB, reporting −1 g on an up axis (the codec
-// flips it to +9.81 m/s² specific force); temperature 0 LSB = 25 °C, 6.88 LSB/°C; cable ADC
-// 12-bit (d = Va/5 V · 4095, §3.2.1) with the linear calibration the thesis measured on the
-// CS109AV (§4.1): 11 counts at 0 mm, 35.5 LSB/mm (0.02817 mm/LSB).
+// The device codec: raw ADIS16350/CS109AV values ↔ SI units, the one place where LSB, degrees, g
+// and the device's sign convention are converted. See docs/protocol.md, 'Field values'.
 #pragma once
 
 #include <cstdint>

@@ -1,15 +1,5 @@
-// The board's wire formats (docs/protocol.md has the byte-by-byte layout).
-//
-// Two frame layouts, each in two encodings:
-//  - thesis:   the second prototype's packet (§3.4.1), modelled on the Sparkfun 6DOF: header 'A',
-//              Status, TempX/Y/Z, AccelX/Y/Z, Pitch/Roll/Yaw gyro rates, footer 'Z'. No counter, no
-//              CRC: damage inside a value field cannot be detected.
-//  - armtrack: adds the sensor id (0..3), a 16-bit sample counter (lost frames are counted from
-//              it), the hook-cable ADC value and a CRC-16/CCITT-FALSE.
-//  - binary:   two bytes a field, big-endian, fixed length (22 / 29 bytes);
-//  - ASCII:    "A,<fields>,Z\r\n" in decimal (armtrack: CRC as 4 hex digits), for a terminal
-//  window.
-// Header only, heap-free and exception-free: the firmware uses it.
+// The board's wire formats (thesis and armtrack layouts, binary and ASCII); header only, heap-free
+// and exception-free (the firmware uses it). See docs/protocol.md for the byte-by-byte layout.
 #pragma once
 
 #include <array>

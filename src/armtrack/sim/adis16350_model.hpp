@@ -1,7 +1,5 @@
-// Register-level model of the ADIS16350 as seen over SPI: the device's output stage on top of
-// a BoardSource (which already applied every sense-element error). It applies the sign
-// convention (−1 g on an up axis), LSB quantisation per gyro range, saturation (±10 g, ±range),
-// 14-bit/12-bit two's complement, the ND/EA flags, and keeps SMPL_PRD/SENS_AVG/STATUS.
+// Register-level model of the ADIS16350 as seen over SPI: the device's output stage on top of a
+// BoardSource. See docs/simulation.md, 'Device models'.
 #pragma once
 
 #include <array>

@@ -1,17 +1,5 @@
-// Rehabilitation sessions on a two-segment arm with exact ground truth (issue 3, item 3).
-//
-// Shoulder fixed (optionally swaying with the torso), upper arm and forearm rigid, an IMU strapped
-// to each with a mounting up to 15° off nominal, off the bone's axis so the accelerometers see
-// centripetal and tangential acceleration. Joint trajectories are minimum-jerk between keyframes:
-// the `npose-elbow-shoulder` start protocol (design.md), then 60 s exercise blocks (reach to a
-// cup, hand to mouth, lateral reach, pronation/supination) with the hook opening and closing and
-// rests in between. Sensor rates stay below the ADIS16350's 300 °/s.
-//
-// Consistent truth: every quantity is an analytic derivative of the same joint trajectories (no
-// finite differences): the gyro is the sensor's instantaneous angular rate at t_k, the
-// accelerometer the true specific force at the mounting point at t_k (centripetal + tangential
-// + the elbow's own acceleration for the forearm), so a 4th-order integration of error-free gyro
-// samples reproduces the true orientation (tests/arm: < 0.01° after 60 s).
+// Rehabilitation sessions on a two-segment arm with exact, analytic ground truth (issue 3, item 3);
+// SI units, body frame. See docs/arm.md, 'The simulator'.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,7 +1,5 @@
-// The 12-bit ADC of the dsPIC reading the CS109AV hook-cable sensor: magnet position (mm) →
-// counts, through a characteristic (default: the thesis' linear calibration, 11 counts at 0 mm,
-// 35.5 LSB/mm), rounded and clamped to 0..4095. A realistic characteristic (dead zone,
-// non-linear top, sim/cable_sensor.hpp) can be plugged in.
+// The dsPIC's 12-bit ADC reading the CS109AV: magnet position (mm) → counts 0..4095.
+// See docs/simulation.md, 'Device models'.
 #pragma once
 
 #include <cstdint>

@@ -1,8 +1,5 @@
-// The MTS CS109AV magnetostrictive linear sensor on the hook cable, read by the 12-bit ADC, as the
-// thesis measured it (§4.1): ~35.5 LSB/mm over a ~100 mm stroke (11 LSB at 0 mm, 3588 LSB at
-// 99.4 mm), a dead zone reading 10 or 11 below the stroke, non-linear above 3588, and a rest point
-// that shifts between movements because the magnet is taped to the cable (1.7 mm span, Table 4.1).
-// Pulling the cable moves the magnet towards 0 (3099 closed → 2038 open in the thesis).
+// The MTS CS109AV hook-cable sensor as the thesis measured it (§4.1): mm → 12-bit ADC counts, with
+// dead zone, non-linear top and a shifting rest point. See docs/simulation.md, 'Cable sensor'.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,5 @@
-// A BoardSource with clean physics and no sensor errors, for tests and the demo: a sensor
-// rotating about a fixed axis with a sinusoidal rate, gravity seen through the orientation
-// (integrated exactly with the closed-form angle), constant temperature, and a hook cable that
-// opens and closes. Deterministic; the same t always gives the same reading.
+// A deterministic BoardSource with clean physics and no sensor errors, for tests and the demo.
+// See docs/simulation.md, 'Device models'.
 #pragma once
 
 #include "armtrack/core/rotation.hpp"

@@ -69,8 +69,8 @@ double gauss_markov_avar_unit(double x) {
 
 /// The batch path updates a slow term only every T/kUpdatesPerCorrelation seconds and holds it in
 /// between: the held steps change its Allan variance only at τ ≪ T, where it is < 2 % of its
-/// peak and far below the other terms, and a 45-h capture then costs ~2.5 normal draws per sample
-/// for the bias instability instead of one per term.
+/// peak and far below the other terms, and a 45-h capture then costs a few normal draws per
+/// sample for the bias instability instead of one per term (docs/simulation.md).
 constexpr double kUpdatesPerCorrelation = 50.0;
 
 /// The random processes of one axis, advanced one sample of length dt at a time. Shared by the

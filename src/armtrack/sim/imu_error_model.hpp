@@ -1,18 +1,5 @@
-// The IMU error model: turns the true angular rate and specific force at the sensor into what the
-// ADIS16350's sense elements report, with every error the thesis measured (bias per power cycle,
-// temperature drift incl. the x gyro's non-linear response, white noise, bias instability, rate
-// random walk, scale factor, cross axis, the averaging filter, sample-time jitter).
-//
-// The device's output stage (sign flip of the accelerometer, LSB quantisation, 14-bit range
-// clipping) is NOT applied here: the emulated ADIS16350 register model does that. The batch path
-// for long captures mirrors it in apply_device_output_stage() so it can run without the device.
-//
-// Online use (one IMU, samples at strictly increasing t):
-//   sim::ImuErrorModel model(sim::ImuErrorProfile::adis16350(), /*seed=*/7);
-//   sim::ImuReading r = model.sample([&](double tau) { return truth_at(tau); }, t);
-// Batch use (stationary captures of millions of samples, e.g. the thesis' 45-hour Allan run):
-//   sim::StationaryCapture cap = sim::generate_stationary_capture(profile, {.seconds = 45 *
-//   3600.0});
+// The IMU error model: true rate and specific force (SI, sensor frame) → what the ADIS16350's sense
+// elements report. See docs/simulation.md, 'IMU error model' (and its 'API').
 #pragma once
 
 #include <Eigen/Core>

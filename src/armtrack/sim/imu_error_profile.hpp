@@ -1,11 +1,5 @@
-// The parameters of the IMU error model, per sensor and axis, with the ADIS16350 as the thesis
-// measured it as the default (thesis §3.3.1, Tables 4.4–4.9). Loadable from / savable to JSON.
-//
-// Sign convention: every value is in the project's convention (design.md): gyro right-handed,
-// accelerometer = specific force (+9.81 m/s² on an up axis). The thesis measured the accelerometer
-// on the raw device output, which reports the negated value (−1 g on an up axis, §3.4.3), so the
-// default accelerometer temperature coefficients are the negated Table 4.4 values: the device's raw
-// LSB output then shows exactly the Table 4.4 slopes.
+// The IMU error model's parameters per sensor and axis (SI, project sign convention), default the
+// thesis' ADIS16350; JSON. See docs/simulation.md, 'IMU error model'.
 #pragma once
 
 #include <cstdint>

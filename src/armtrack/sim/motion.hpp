@@ -1,7 +1,5 @@
-// Motions with analytic ground truth: orientation from chains of rotations about fixed axes with
-// minimum-jerk angle profiles, so the angular rate and angular acceleration are exact (no finite
-// differences), and positions from minimum-jerk profiles with exact acceleration. The simulated
-// gyro and accelerometer are therefore the true derivatives of the truth that is written out.
+// Motions with analytic ground truth (minimum-jerk rotation chains and positions; SI, ENU).
+// See docs/simulation.md, 'Motions with analytic truth'.
 #pragma once
 
 #include <array>

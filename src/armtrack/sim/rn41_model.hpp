@@ -1,8 +1,5 @@
-// The RN-41 Bluetooth link as the PC sees it through its serial port: data mode passes bytes
-// between PC and board while connected; "$$$" enters command mode ("CMD"), where the PC can
-// query ("GK" → 1/0), connect ("C" or "C,<address>" → "TRYING", then connected), disconnect
-// ("K," → "KILL"), and leave ("---" → "END"). Unknown commands answer "?". While not connected
-// data mode drops everything, like a real dongle.
+// The RN-41 Bluetooth link as the PC sees it through its serial port (data and command mode).
+// See docs/protocol.md, 'RN-41 command mode'.
 #pragma once
 
 #include <cstdint>

@@ -1,13 +1,5 @@
-// Scenarios: a motion with its ground truth seen through the sensor models, by name.
-//
-//   auto sc = sim::make_scenario("rotate-y-90", {.seconds = 30, .seed = 7});   // throws UsageError
-//   sim::BoardSource& src = sc->source();                // what the emulated board samples
-//   sim::ImuTruth truth = sc->imu_truth(0, t);           // the truth at any t
-//
-// `armtrack simulate` and `armtrack emulate` look scenarios up here (find_scenario / make_scenario;
-// list_scenarios() for --help). A scenario file of sim/ adds its scenarios with
-// register_scenario() from a `register_<topic>_scenarios()` function that scenarios.cpp calls
-// (explicit calls, because objects of a static library that nothing references are dropped).
+// Scenarios by name: a motion with its ground truth seen through the sensor models.
+// See docs/simulation.md, 'Scenario registry'.
 #pragma once
 
 #include <cstdint>

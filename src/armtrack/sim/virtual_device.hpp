@@ -1,27 +1,6 @@
-// The emulated sensor board: the real firmware (firmware/) running on register-level device
-// models (ADIS16350 ×1..4, cable ADC) fed by any BoardSource, optionally behind an emulated
-// RN-41 link on a pseudo-terminal.
-//
-// Offline (for `armtrack simulate` and tests) — as fast as possible, no threads, no I/O:
-//
-//   sim::CleanMotionSource src;                         // or a scenario's source()
-//   firmware::FirmwareSettings fw;                      // rate, range, wire format…
-//   fw.streaming = true;                                // stream from power-up
-//   std::vector<std::uint8_t> bytes = sim::run_offline(src, fw, 10.0);   // the UART stream
-//   std::vector<ImuSample> s = sim::simulate_samples(src, fw, 10.0);     // …decoded to SI
-//
-// Real time (for `armtrack emulate`, `armtrack serve --emulate`, `armtrack demo`):
-//
-//   sim::VirtualDevice dev(src, {});                    // src must outlive dev
-//   dev.start();                                        // own thread
-//   std::string path = dev.slave_path();                // "/dev/pts/7": open it like a port
-//   ...
-//   dev.stop();                                         // or the destructor
-//
-// Time: the BoardSource is sampled at virtual time (s since power-up). Sample k of the firmware
-// is taken at exactly base + k · period, base = 0 at power-up and the time of the last change of
-// the sample period; so without a rate change (offline runs) the device time t = counter · period
-// is the BoardSource time. In real time the virtual clock follows steady_clock.
+// The emulated sensor board: the real firmware on register-level device models fed by a
+// BoardSource, offline or in real time on a pty; time s. See docs/acquisition.md, 'APIs for other
+// modules'.
 #pragma once
 
 #include <atomic>
