@@ -1,7 +1,5 @@
-// `armtrack eval broad DIR [--filter NAME]... [--mode 6d|9d|both] [--output CSV]`: runs the
-// orientation estimators over every BROAD trial in DIR and prints the per-trial and averaged
-// total / heading / inclination RMSE (degrees) over the movement phases, the way the BROAD paper
-// reports them.
+// `armtrack eval broad DIR`: the orientation estimators' per-trial and mean total / heading /
+// inclination RMSE (degrees) on BROAD. See docs/orientation.md, 'Command line'.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>

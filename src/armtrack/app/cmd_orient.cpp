@@ -1,7 +1,5 @@
-// `armtrack orient --input FILE --output FILE [--filter NAME] [--no-mag]
-// [--noise PARAMS.json|auto|none] [--calibration CAL.json]`:
-// orientation of every sample of an IMU CSV or BROAD .hdf5 recording, written as the orientation
-// CSV `t,qw,qx,qy,qz`.
+// `armtrack orient`: the orientation (q sensor → earth) of every sample of an IMU CSV or BROAD
+// .hdf5 recording as the CSV `t,qw,qx,qy,qz`. See docs/orientation.md, 'Command line'.
 #include <cstdio>
 #include <iostream>
 

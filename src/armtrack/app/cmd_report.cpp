@@ -1,7 +1,5 @@
-// `armtrack report --input STILL.csv --output report.html`: the thesis' chapter-4 figures from a
-// stationary recording — temperature drift with the fitted line and r (Figs. 4.8–4.10, 4.17–4.19),
-// raw vs temperature-compensated data (Figs. 4.11–4.13, 4.20–4.22) and the Allan deviation of
-// every axis with fitted slopes and read-off points (Figs. 4.14–4.16, 4.23–4.25).
+// `armtrack report`: the thesis' chapter-4 figures (temperature drift, compensation, Allan
+// deviation) from a stationary recording. See docs/noise-and-calibration.md, '`armtrack report`'.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -1,18 +1,5 @@
-// The online two-segment arm tracker: the one class both `armtrack arm` and the live pipeline feed,
-// sample by sample (causal: a pose depends only on samples up to it).
-//
-//   arm::ArmTracker tracker(arm::read_arm_config("arm.json"));
-//   for (each sample pair) {
-//     const arm::ArmPose& pose = tracker.update(upper_arm_sample, forearm_sample, cable_mm);
-//     if (pose.calibration == arm::CalibrationState::kTracking) use(pose);
-//   }
-//
-// What it does: temperature compensation (arm.json coefficients), the `npose-elbow-shoulder`
-// start-protocol calibration (gravity → segment z, elbow cycles → forearm hinge axis, shoulder
-// cycles → forward), then a two-segment error-state Kalman filter on both sensors' orientations,
-// gyro and accelerometer biases and the mounting errors, with the elbow hinge constraint, the
-// accelerometers' kinematic model (fixed shoulder, centripetal + tangential terms), and
-// zero-rate updates at every rest. Positions follow from the kinematic chain.
+// The online, causal two-segment arm tracker that `armtrack arm` and the live pipeline feed
+// sample by sample; poses in the body frame (m). See docs/arm.md, 'Use' and 'How it works'.
 #pragma once
 
 #include <memory>

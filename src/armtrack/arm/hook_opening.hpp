@@ -1,9 +1,5 @@
-// Hook opening from the calibrated cable sensor (thesis §4.1, §5.4.1): opening = hook_per_cable ·
-// cable pull, where the pull is measured from the rest point of the closed hook. The rest point
-// shifts by up to 1.7 mm between movements (the magnet's play), so it is re-measured every time
-// the hook returns to closed and the output is held at exactly 0 while closed ("the zero point
-// held fixed programmatically", §5.4.1). The direction of pulling (the magnet moves towards 0 on
-// the thesis' prosthesis) is learnt from the first clear opening: a hook only opens.
+// Hook opening (mm) from the calibrated cable sensor, held at 0 while the hook is closed
+// (thesis §4.1, §5.4.1). See docs/arm.md, 'How it works' (step 5).
 #pragma once
 
 #include <cmath>

@@ -1,9 +1,5 @@
-// Sensor-to-segment calibration from the `npose-elbow-shoulder` start protocol (design.md):
-// the still N-pose gives each sensor's gravity (segment z) and gyro bias, the elbow cycles the
-// forearm's hinge axis (segment x of the forearm), the shoulder cycles the forward flexion axis
-// (segment x of the upper arm, and so the body's x). The phases are found online from the motion
-// itself (which sensor turns); the estimates are computed from the buffered samples when the rest
-// after the shoulder cycles is reached.
+// Sensor-to-segment calibration from the `npose-elbow-shoulder` start protocol, phases found online
+// from the motion. See docs/arm.md, 'How it works' (step 2).
 #pragma once
 
 #include <array>

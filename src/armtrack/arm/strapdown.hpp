@@ -1,7 +1,5 @@
-// Single-IMU position baselines on the forearm sensor, to show what one board alone can do:
-// the thesis' strapdown double integration (§4.3, Figure 4.26: gyro-tracked gravity removed, the
-// rest integrated twice) and the same with zero-velocity updates at rests (velocity reset, gyro
-// bias re-estimated and the tilt re-levelled from the accelerometer whenever the sensor is still).
+// Single-IMU position baselines on the forearm sensor: the thesis' strapdown double integration and
+// the same with zero-velocity updates; body frame, m. See docs/arm.md, 'How it works'.
 #pragma once
 
 #include <deque>

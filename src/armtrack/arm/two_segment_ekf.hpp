@@ -1,30 +1,5 @@
-// Error-state Kalman filter on a two-segment arm (upper arm, forearm) with a fixed shoulder.
-//
-// Nominal state: each IMU's orientation C_s (sensor → body), gyro bias, accelerometer bias, its
-// mounting M_s (sensor → segment), its position on the segment and its gyro scale-factor errors.
-// Error state (36): δθ_ua, δθ_fa (body frame), δb_g ×2, δb_a ×2, δm_ua, δm_fa (mounting errors,
-// segment frame), δp_ua, δp_fa (sensor positions, segment frame, m), δs_ua, δs_fa (gyro
-// scale-factor errors per sensor axis, −).
-//
-// Why the scale factors are states: a 0.5 % scale error turns a 90° reach into 0.45° of
-// orientation error that a back-and-forth motion does not cancel once the axes have moved with the
-// arm; about the vertical nothing removes it later (the arm's common heading is unobservable). In
-// motion the tilt it causes is seen by the accelerometers and its relative heading by the hinge,
-// which makes the scale factors observable; correcting them stops that part of the heading drift.
-//
-// Why the mounting errors are states: the segment frames are defined by the still N-pose
-// (segment = body), so at that instant the sensor orientation error and the mounting error are the
-// same rotation (a stochastic clone). Whatever the filter later learns about the sensor's
-// orientation (e.g. the accelerometer bias that tilted the N-pose gravity) then corrects the
-// mounting too, instead of leaving the N-pose's error frozen into every segment orientation.
-//
-// Measurements: each accelerometer = gravity + the kinematic acceleration of its mounting point
-// on the chain (shoulder fixed; centripetal and tangential terms from the gyros, the forearm's
-// including the elbow's acceleration, which ties the relative heading of the two sensors); the
-// elbow hinge (hinge axis ⊥ forearm long axis); zero angular rate at rests (gyro biases).
-//
-// The caller supplies each sample's angular acceleration (ArmTracker: a centred derivative of the
-// gyro over ±3 samples, which is why it feeds the filter with a delay and predicts forward).
+// Error-state Kalman filter on a two-segment arm (upper arm, forearm), fixed shoulder; SI units,
+// orientations sensor → body, mountings sensor → segment. See docs/arm.md, 'How it works' (step 3).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,7 +1,5 @@
-// The hook-cable sensor (MTS CS109AV on a 12-bit ADC) and the hook's transfer (thesis §4.1):
-// scale from two end points or from the median 1 mm step (Fig. 4.4), distance from a zero
-// reading, the averaged zero point (Table 4.2) and the hook opening a_hook = 2.22·a_cable
-// (Eq. 4.1).
+// The hook-cable sensor (MTS CS109AV, 12-bit ADC) and the hook's transfer (thesis §4.1, Eq. 4.1):
+// counts ↔ mm, zero point, hook opening. See docs/noise-and-calibration.md, '`armtrack calibrate`'.
 #pragma once
 
 #include <span>

@@ -1,7 +1,5 @@
-// Temperature coefficients by least squares (thesis §4.2: Tables 4.4 and 4.7): a line per axis with
-// its correlation coefficient, and a polynomial where the data call for one (the x gyro's curved
-// response, r = 0.568). The coefficient reported is the fitted curve's slope at the reference
-// temperature — for a line its slope, for a curved axis its linear term about that temperature.
+// Temperature coefficients by least squares (thesis §4.2, Tables 4.4 and 4.7), per axis, unit/°C.
+// See docs/noise-and-calibration.md, 'Temperature coefficients'.
 #pragma once
 
 #include <span>
@@ -58,8 +56,8 @@ TemperatureModel fit_temperature(std::span<const double> temp_c, std::span<const
 
 /// The sense element's temperature when it follows the temperature sensor's reading `temp_c`
 /// (at times `time_s`, ascending) with a first-order lag `lag_s`: fast heating and cooling then
-/// look like hysteresis against the reading (§4.2.1), which biases the fitted slopes (−1 % on the
-/// x gyro for a 5-s lag in the heat-gun sweep). Starts at the first reading.
+/// look like hysteresis against the reading (§4.2.1), which biases the fitted slopes
+/// (docs/noise-and-calibration.md, 'Thermal lag'). Starts at the first reading.
 std::vector<double> lagged_temperature(std::span<const double> time_s,
                                        std::span<const double> temp_c, double lag_s);
 

@@ -9,7 +9,7 @@ namespace armtrack::fusion {
 
 VqfParams armtrack_params() {
   VqfParams p;
-  // The gyro's scale factor is learned in motion (a 0.5 % scale error costs 0.5° on BROAD).
+  // The gyro's scale factor is learned in motion (docs/orientation.md, 'What armtrack adds').
   p.gyro_scale.enabled = true;
   p.gyro_scale.kf_decimation = 4;
   // Adaptive heading correction (docs/orientation.md, "Heading"): Kalman gain instead of τ_mag

@@ -1,9 +1,5 @@
-// armtrack extension of VQF: the heading correction as a Kalman filter on the heading offset δ
-// instead of VQF's fixed τ_mag low-pass (docs/orientation.md, "Heading"). The heading variance
-// grows with what makes the strapdown heading drift, the magnetometer's variance with the
-// evidence of a disturbance, so the gain adapts; VQF's binary rejection still gates the update.
-// Optional second state: the rate at which the 6-D heading drifts in motion. Angles rad (params
-// in degrees where the name says so), times s.
+// armtrack extension of VQF: the heading offset δ as a Kalman filter instead of the τ_mag low-pass.
+// Angles rad (params in degrees where the name says so), times s. docs/orientation.md, 'Heading'.
 #pragma once
 
 #include "armtrack/core/rotation.hpp"

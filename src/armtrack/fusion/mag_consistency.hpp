@@ -1,7 +1,5 @@
-// armtrack extension of VQF's magnetic disturbance detection: the gyro-consistency test. A
-// homogeneous field seen by a rotating sensor turns exactly as the gyro says; a gradient (moving
-// near iron or a magnet) makes it turn differently, even when the field's norm and dip look normal.
-// Field µT (any unit: the test is relative), sensor frame.
+// armtrack extension of VQF's magnetic disturbance detection: the field must turn as the gyro says.
+// Field µT (any unit), sensor frame. See docs/orientation.md, 'What armtrack adds'.
 #pragma once
 
 #include "armtrack/core/rotation.hpp"

@@ -1,16 +1,5 @@
-// Offline (forward–backward) orientation smoothing for recorded sessions. Needs the whole
-// recording; costs a few passes over it, O(N) time and memory.
-//
-// 1. Gyro bias: the online filter runs forward and backward in time (gyro negated); the two bias
-//    estimates are fused with their covariances (a two-filter smoother).
-// 2. Strapdown integration with that bias gives a quasi-inertial frame that drifts only slowly.
-// 3. Inclination: the accelerometer, rotated into that frame, is low-pass filtered without phase
-// lag
-//    (forward and backward). The shortest rotation taking the result to +z corrects each sample.
-// 4. Heading (with magnetometer): the heading offset of the forward and backward online passes
-//    (with their magnetic-disturbance rejection) relative to the smoothed 6-D estimate, weighted by
-//    each pass's inverse heading variance (heading.enabled) or convergence time, and averaged with
-//    a two-sided exponential window.
+// Offline forward–backward orientation smoothing of a whole recording, O(N) time and memory.
+// See docs/orientation.md, '`armtrack-offline`'.
 #pragma once
 
 #include <string>

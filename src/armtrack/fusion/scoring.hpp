@@ -1,7 +1,5 @@
-// The BROAD benchmark's error metrics (Laidig et al., Data 6(7), 2021): error quaternion
-// e = q_est ⊗ q_ref* in the earth frame, total / heading / inclination angles, RMSE over the
-// scored (`movement`) samples. Without magnetometer the heading reference is arbitrary, so the
-// constant heading offset (circular mean of the signed heading error) is removed first.
+// The BROAD benchmark's error metrics (Laidig et al., Data 6(7), 2021): total, heading and
+// inclination RMSE of e = q_est ⊗ q_ref* (earth frame). See docs/orientation.md, 'Command line'.
 #pragma once
 
 #include <vector>

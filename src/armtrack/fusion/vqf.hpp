@@ -1,19 +1,5 @@
-// VQF (D. Laidig, T. Seel, "VQF: Highly accurate IMU orientation estimation with bias estimation
-// and magnetic disturbance rejection", Information Fusion 91, 2023), implemented from the paper:
-// the orientation is split into strapdown gyro integration (gyrQuat), an inclination correction
-// (accQuat) driven by the accelerometer low-pass filtered in the quasi-inertial frame, and a
-// heading offset δ driven by the magnetometer. Gyro bias is estimated by a small Kalman filter,
-// from the inclination disagreement in motion and from the low-passed gyro at rest. Magnetic
-// disturbances are detected from the field's norm and dip angle. As in the published
-// implementation (VQFParams, VQFCoefficients, VQFState), the parameters, the values derived from
-// them and the sample rate, and the state are apart: reset() restores VqfState's defaults.
-//
-// armtrack's extensions (all off in vqf_params(), on in armtrack_params(), docs/orientation.md)
-// have their own files, params and state: gyro_scale_kf (the gyro's per-axis scale-factor error
-// with the bias), heading_kf (the heading offset as a Kalman filter), mag_delay (the
-// magnetometer's delay behind the gyro, fixed or estimated), mag_consistency (the field must turn
-// as the gyro says), gyro_step (coning correction); armtrack_filter.hpp has armtrack's parameter
-// set and the adaptation of the rest thresholds to a sensor's noise.
+// VQF (Laidig & Seel, Information Fusion 91, 2023), implemented from the paper; q sensor → earth.
+// See docs/orientation.md, 'How `armtrack` works' (the extensions and the code layout).
 #pragma once
 
 #include <Eigen/Core>

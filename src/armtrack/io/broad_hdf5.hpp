@@ -1,7 +1,5 @@
-// Reader for the BROAD benchmark's trial files (Laidig, Caruso, Cereatti, Seel, "BROAD — A
-// Benchmark for Robust Inertial Orientation Estimation", Data 6(7), 2021, CC BY 4.0):
-// `imu_gyr`, `imu_acc`, `imu_mag` (N×3), `opt_quat` (N×4, w x y z), `opt_pos` (N×3, optional),
-// `movement` (N), attribute `sampling_rate` (Hz).
+// Reader for the BROAD benchmark's trial files (Laidig et al., Data 6(7), 2021, CC BY 4.0); SI
+// units. See docs/orientation.md, 'Command line' (BROAD trial files).
 #pragma once
 
 #include <filesystem>

@@ -112,7 +112,7 @@ std::vector<double> phase_to_freq(std::span<const double> phase, double tau0) {
 namespace {
 
 // Σ_{k<count} term(k)² with four independent accumulators: the O(N)-per-factor sums are bound by
-// the latency of one running addition otherwise (≈ 3× slower on the many-factor sets).
+// the latency of one running addition otherwise (docs/noise-and-calibration.md, 'Exactness').
 template <class Term>
 double sum_of_squares(std::size_t count, Term term) {
   double a[4] = {0.0, 0.0, 0.0, 0.0};
@@ -180,8 +180,8 @@ Variance modified_var(DevType dev, std::span<const long double> P, std::size_t m
 }
 
 // The prefix sums again, as double residuals about a quadratic in j (third differences cancel
-// a quadratic exactly), so the O(N) sum per factor runs in double arithmetic — several times
-// faster than long double on the many-factor sets. rmax bounds the rounding per term.
+// a quadratic exactly), so the O(N) sum per factor runs in double arithmetic rather than long
+// double (docs/noise-and-calibration.md, 'Exactness'). rmax bounds the rounding per term.
 struct ModPrefix {
   std::vector<long double> P;
   std::vector<double> R;

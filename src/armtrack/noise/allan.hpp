@@ -1,7 +1,5 @@
-// The Allan-variance family as Stable32 computes it (W. J. Riley, NIST SP 1065 "Handbook of
-// Frequency Stability Analysis", and the Stable32 manual): ADEV, overlapping ADEV, MDEV, HDEV,
-// overlapping HDEV, TDEV and TOTDEV from phase or frequency data, with Stable32's averaging-factor
-// sets, number of terms, noise identification and 68.3 % chi-squared confidence intervals.
+// The Allan-variance family as Stable32 computes it (NIST SP 1065): ADEV … TOTDEV with noise
+// identification and confidence intervals. See docs/noise-and-calibration.md, '`armtrack allan`'.
 #pragma once
 
 #include <cstddef>

@@ -1,7 +1,5 @@
-// Equivalent degrees of freedom and chi-squared confidence intervals as Stable32 uses them:
-// Greenhall & Riley's combined EDF algorithm ("Uncertainty of stability variances based on finite
-// differences", PTTI 2003) for the Allan/modified/Hadamard variances, and the b·(N/m) − c fit of
-// NIST SP 1065 for the total variance.
+// Equivalent degrees of freedom and chi-squared intervals as Stable32 uses them (Greenhall & Riley,
+// PTTI 2003; SP 1065 for TOTVAR). See docs/noise-and-calibration.md, 'Conventions implemented'.
 #pragma once
 
 #include <cstddef>

@@ -1,8 +1,5 @@
-// Overlapping ADEV at many averaging factors of a long record in O(N log N + Σm): the squared
-// second differences are expanded into sums of squares (prefix sums) and lagged products of the
-// phase; the lagged products come from one FFT autocorrelation, corrected at the ends in O(m).
-// Where that loses precision (the FFT's rounding is relative to Σx², large for random-walk
-// phase), the factor is recomputed directly in O(N).
+// Overlapping ADEV at many averaging factors in O(N log N + Σm) via one FFT autocorrelation.
+// See docs/noise-and-calibration.md, 'Exactness' (how the fast paths work).
 #pragma once
 
 #include <cstddef>

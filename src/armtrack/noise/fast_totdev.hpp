@@ -1,9 +1,5 @@
-// TOTVAR at many averaging factors in O(N log N + number of factors): with the end-point line
-// removed (TOTVAR is blind to a line, and odd reflection keeps it) the reflected phase is −x
-// mirrored, and every sum of the expanded squared second difference of the extended record is a
-// prefix sum of x², the autocorrelation of x, or the self-convolution of x or of x reversed — three
-// FFT products for all factors at once. Factors where the FFT's rounding bound is not 10⁻⁹ below
-// the sum are left to the direct O(N) sum (analyse() does that).
+// TOTDEV at many averaging factors in O(N log N + number of factors) via three FFT products.
+// See docs/noise-and-calibration.md, 'Exactness' (how the fast paths work).
 #pragma once
 
 #include <cstddef>

@@ -1,7 +1,5 @@
-// Virtual Box and Blocks: grasp a block in the start compartment, carry it over the partition
-// (higher than the partition while crossing it, else it hits it and drops) and release it on the
-// other side; as many as possible before the time limit. The supply spot a block was taken from
-// is refilled at once.
+// Virtual Box and Blocks: carry blocks over the partition until the time limit.
+// See docs/training.md, 'Exercises'.
 #include <cmath>
 
 #include "armtrack/train/exercises.hpp"

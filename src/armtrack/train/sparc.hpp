@@ -1,7 +1,5 @@
-// SPARC movement smoothness (Balasubramanian, Melendez-Calderon, Roby-Brami, Burdet 2015, "On the
-// analysis of movement smoothness", J NeuroEng Rehabil 12:112): the negative arc length of the
-// speed profile's normalised Fourier magnitude spectrum up to an adaptive cut-off. Dimensionless,
-// < 0; more negative = less smooth (more spectral content, e.g. several sub-movements).
+// SPARC movement smoothness (Balasubramanian et al. 2015, J NeuroEng Rehabil 12:112):
+// dimensionless, < 0, more negative = less smooth. See docs/training.md, 'SPARC'.
 #pragma once
 
 #include <span>

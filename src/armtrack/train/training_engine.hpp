@@ -1,7 +1,5 @@
-// The exercise engine: runs a training plan on the ArmPose stream, sample by sample, in the live
-// pipeline and offline alike, and reports trial events and per-trial metrics. Deterministic: the
-// same poses, plan, workspace and seed give the same events and results, bit for bit. Time is
-// ArmPose::t (s); positions in the body frame (m). docs/training.md explains the session flow.
+// The deterministic exercise engine: runs a training plan on the ArmPose stream, live or offline.
+// Time ArmPose::t (s), positions body frame (m). See docs/training.md, 'Session flow'.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,5 @@
 // The patient's reachable workspace in the body frame (origin shoulder centre, x right, y forward,
-// z up; m), from the arm.json lengths and the tracking mode: free-space (two IMUs, shoulder fixed
-// at the origin) or table-top (one IMU, the elbow resting on a fixed pivot, the forearm rotating
-// about it). Targets and objects are placed here (docs/training.md, "Workspace").
+// z up; m), free-space or table-top. See docs/training.md, 'Body frame and workspace'.
 #pragma once
 
 #include <nlohmann/json.hpp>
