@@ -1,5 +1,8 @@
-// Runs a scenario through the emulated sensor board offline and writes device.bin, imu.csv (SI),
-// the truth, profile.json and arm.json. `armtrack simulate` is this; see docs/simulation.md.
+// Running a scenario (sim/scenario.hpp) through the emulated sensor board offline, as fast as
+// possible, writing what the board sent (device.bin), the same stream decoded to SI (imu.csv —
+// the live acquisition's code path: firmware and register models quantise and clip, the decoder
+// and device codec convert back), the ground truth (truth.csv, truth.json), the error profile
+// used (profile.json) and, for arm scenarios, arm.json. `armtrack simulate` is this function.
 #pragma once
 
 #include <cstdint>
