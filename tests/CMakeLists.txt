@@ -36,6 +36,7 @@ armtrack_test(fusion unit armtrack::fusion armtrack::io armtrack::sim)
 armtrack_test(arm unit armtrack::arm armtrack::io armtrack::sim)
 armtrack_test(live unit armtrack::live)
 armtrack_test(train unit armtrack::train)
+armtrack_test(offline unit armtrack::offline)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
 armtrack_test(integration integration armtrack::live armtrack::sim)
 foreach(_t test_integration)

@@ -1,0 +1,93 @@
+#include "armtrack/offline/arm_recording.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <vector>
+
+#include "armtrack/core/error.hpp"
+#include "testing.hpp"
+
+namespace armtrack::offline {
+namespace {
+
+arm::ArmConfig small_arm() {
+  arm::ArmConfig c;
+  c.upper_arm.length_m = 0.3;
+  c.forearm.length_m = 0.33;
+  return c;
+}
+
+/// `n` still samples of both IMUs at 100 Hz, gravity along +z.
+void write_still_arm_csv(const std::filesystem::path& path, int n) {
+  std::ofstream f(path);
+  f << "t,upper_arm.gx,upper_arm.gy,upper_arm.gz,upper_arm.ax,upper_arm.ay,upper_arm.az,"
+       "forearm.gx,forearm.gy,forearm.gz,forearm.ax,forearm.ay,forearm.az\n";
+  for (int i = 0; i < n; ++i) f << i * 0.01 << ",0,0,0,0,0,9.81,0,0,0,0,0,9.81\n";
+}
+
+TEST(ArmRecording, NamesTheSegmentsFoundWhenOneIsMissing) {
+  testing::TempDir dir;
+  std::ofstream(dir / "one.csv") << "t,gx,gy,gz,ax,ay,az\n0,0,0,0,0,0,9.81\n0.01,0,0,0,0,0,9.81\n";
+  ArmRecordingRun run{(dir / "one.csv").string(), small_arm(), "arm.json",
+                      (dir / "out.csv").string(), false};
+  try {
+    track_arm_recording(run);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing segment 'upper_arm'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("segments found: (none)"), std::string::npos);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
+}
+
+TEST(ArmRecording, WithoutTheStartProtocolReportsAllProgressAndWritesNothing) {
+  testing::TempDir dir;
+  write_still_arm_csv(dir / "still.csv", 50);
+  ArmRecordingRun run{(dir / "still.csv").string(), small_arm(), "arm.json",
+                      (dir / "out.csv").string(), true};
+  std::vector<std::string> messages;
+  std::vector<int> percents;
+  ArmRecordingHooks hooks;
+  hooks.message = [&](const std::string& m) { messages.push_back(m); };
+  hooks.progress = [&](int p) { percents.push_back(p); };
+  EXPECT_THROW(track_arm_recording(run, hooks), InputError);
+  ASSERT_FALSE(messages.empty());
+  EXPECT_EQ(messages.front(), "reading " + run.input);
+  ASSERT_FALSE(percents.empty());
+  EXPECT_EQ(percents.back(), 100);
+  EXPECT_EQ(std::count(percents.begin(), percents.end(), 100), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
+}
+
+TEST(ArmRecording, WarnsWhenTheRecordingsRateDiffersFromTheConfig) {
+  testing::TempDir dir;
+  write_still_arm_csv(dir / "still.csv", 20);
+  arm::ArmConfig c = small_arm();
+  c.rate_hz = 50;
+  ArmRecordingRun run{(dir / "still.csv").string(), c, "my-arm.json", (dir / "out.csv").string(),
+                      false};
+  std::vector<std::string> messages;
+  ArmRecordingHooks hooks;
+  hooks.message = [&](const std::string& m) { messages.push_back(m); };
+  hooks.interrupted = [] { return true; };
+  const ArmRecordingResult r = track_arm_recording(run, hooks);
+  EXPECT_FALSE(r.completed);
+  ASSERT_EQ(messages.size(), 2u);
+  EXPECT_EQ(messages[1], "warning: " + run.input +
+                             " samples at 100.00 Hz, my-arm.json says rate_hz 50.00 (using the "
+                             "latter)");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
+}
+
+TEST(ArmRecording, PoseColumnsWithAndWithoutJoints) {
+  EXPECT_EQ(arm_pose_columns(false).size(), 18u);
+  const auto with = arm_pose_columns(true);
+  ASSERT_EQ(with.size(), 24u);
+  EXPECT_EQ(with.front(), "t");
+  EXPECT_EQ(with.back(), "pronation");
+}
+
+}  // namespace
+}  // namespace armtrack::offline
