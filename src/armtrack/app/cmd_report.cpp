@@ -9,7 +9,8 @@
 #include <numeric>
 
 #include "armtrack/app/command.hpp"
-#include "armtrack/app/noise_charts.hpp"
+#include "armtrack/offline/allan_analysis.hpp"
+#include "armtrack/offline/allan_charts.hpp"
 #include "armtrack/calib/temperature.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/io/html_report.hpp"
@@ -26,7 +27,7 @@ int run_report(const std::string& input, const std::string& output, double rate)
   if (rec.samples.size() < 100) throw InputError(input + ": needs at least 100 samples");
   if (!(rate > 0)) rate = rec.rate_hz;
   if (!(rate > 0)) throw InputError(input + ": cannot infer the sample rate; give --rate");
-  auto axes = imu_axes(input, rate);
+  auto axes = offline::imu_axes(input, rate);
   const std::size_t n = rec.samples.size();
   const std::size_t step = std::max<std::size_t>(1, n / kPlotPoints);
   io::Report rep{"armtrack sensor report — " + input,
@@ -108,7 +109,7 @@ int run_report(const std::string& input, const std::string& output, double rate)
                           "Fitted slopes −½ (random walk, read at 1 s), +½ (rate random walk, read "
                           "at 3 s); bias instability = minimum / 0.664 (IEEE Std 952).",
                           {}};
-  for (const auto& r : results) allan.charts.push_back(allan_chart(r));
+  for (const auto& r : results) allan.charts.push_back(offline::allan_chart(r));
   rep.sections.push_back(allan);
   io::write_html(output, rep);
   std::fprintf(stderr, "wrote %s\n", output.c_str());
