@@ -16,6 +16,7 @@
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/sim/virtual_device.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
+#include "armtrack/simulate/training_patient.hpp"
 
 namespace armtrack::simulate {
 namespace {
@@ -57,6 +58,14 @@ std::string truth_json(const ScenarioRun& run, const sim::Scenario& sc,
   return j.dump(2) + "\n";
 }
 
+/// arm.json text with the scenario's further top-level keys (unchanged when there are none).
+std::string with_additions(const std::string& arm_json, const std::string& additions) {
+  if (additions.empty()) return arm_json;
+  nlohmann::json j = nlohmann::json::parse(arm_json);
+  j.update(nlohmann::json::parse(additions));
+  return j.dump(2) + "\n";
+}
+
 void write_text(const std::filesystem::path& path, const std::string& text) {
   io::AtomicFile f(path);
   f.stream() << text;
@@ -90,6 +99,7 @@ std::filesystem::path create_output_folder(const std::filesystem::path& dir) {
 }  // namespace
 
 ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& hooks) {
+  register_training_scenarios();
   sim::ScenarioOptions so;
   so.seconds = run.seconds;
   so.seed = run.seed;
@@ -179,8 +189,11 @@ ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& h
   device_bin.commit();
   write_text(dir / "profile.json", profile.to_json_text());
   write_text(dir / "truth.json", truth_json(run, *sc, profile));
-  if (const auto arm = sc->arm_description())
-    write_text(dir / "arm.json", arm::arm_config_json(arm_config_of(*arm)));
+  if (const auto arm = sc->arm_description()) {
+    write_text(dir / "arm.json", with_additions(arm::arm_config_json(arm_config_of(*arm)),
+                                                sc->arm_json_additions()));
+  }
+  for (const auto& [name, content] : sc->extra_files()) write_text(dir / name, content);
   result.duration_s = duration;
   result.rate_hz = 1e6 / fw.sample_period_us;
   return result;
