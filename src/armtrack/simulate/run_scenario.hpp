@@ -1,11 +1,5 @@
-// Running a scenario (sim/scenario.hpp) through the emulated sensor board offline, as fast as
-// possible, writing what the board sent (device.bin), the same stream decoded to SI (imu.csv —
-// the live acquisition's code path: firmware and register models quantise and clip, the decoder
-// and device codec convert back), the ground truth (truth.csv, truth.json), the error profile
-// used (profile.json), for arm scenarios arm.json, and the scenario's further files
-// (Scenario::extra_files: plan.json and truth_trials.csv of `training-session`). The scenarios of
-// this module (training_patient.hpp) are registered before the look-up. `armtrack simulate` is
-// this function.
+// `armtrack simulate`: a scenario through the emulated board offline, writing device.bin, imu.csv,
+// truth.csv/json, profile.json, arm.json and the scenario's extra files. See docs/simulation.md.
 #pragma once
 
 #include <cstdint>
