@@ -109,6 +109,18 @@ TEST(TrainingEngine, AdaptiveRuleFromThePlanAndClamped) {
   EXPECT_TRUE(p2.events_of(EventType::kLevelChange).empty());
 }
 
+/// After an aborted first trial of a one-reach plan: the running trial is number 2 with a new
+/// target; touching it ends the session with one trial done and one aborted.
+void expect_repeated_then_done(TrainingEngine& engine, Patient& patient, const Vec3& first_target) {
+  EXPECT_EQ(engine.trial_number(), 2);
+  EXPECT_NE(engine.geometry()->targets[0].position, first_target);  // a new trial, new target
+  patient.move(engine.geometry()->targets[0].position, 0.8);
+  patient.hold(0.4);
+  EXPECT_TRUE(engine.done());
+  EXPECT_EQ(engine.summary().trials, 1);
+  EXPECT_EQ(engine.summary().aborted, 1);
+}
+
 TEST(TrainingEngine, LostTrackingAbortsAndRepeatsTheTrial) {
   TrainingEngine engine(single(ExerciseKind::kReach, 1, 1), kFree, 1);
   Patient patient(engine, kFree.home());
@@ -123,13 +135,7 @@ TEST(TrainingEngine, LostTrackingAbortsAndRepeatsTheTrial) {
   patient.hold(2.0);
   patient.set_calibration(arm::CalibrationState::kTracking);
   ASSERT_TRUE(patient.wait_for(EngineStatus::kInTrial));
-  EXPECT_EQ(engine.trial_number(), 2);
-  EXPECT_NE(engine.geometry()->targets[0].position, first_target);  // a new trial, new target
-  patient.move(engine.geometry()->targets[0].position, 0.8);
-  patient.hold(0.4);
-  EXPECT_TRUE(engine.done());
-  EXPECT_EQ(engine.summary().trials, 1);
-  EXPECT_EQ(engine.summary().aborted, 1);
+  expect_repeated_then_done(engine, patient, first_target);
 }
 
 TEST(TrainingEngine, FinishStopsTheSession) {
@@ -145,6 +151,82 @@ TEST(TrainingEngine, FinishStopsTheSession) {
   EXPECT_TRUE(engine.done());
   patient.hold(1.0);
   EXPECT_TRUE(engine.finish().empty());
+}
+
+TEST(TrainingEngine, PauseAbortsTheTrialAndHoldsEverythingUntilResume) {
+  TrainingEngine engine(single(ExerciseKind::kReach, 1, 1, 1.0), kFree, 1);
+  Patient patient(engine, kFree.home());
+  ASSERT_TRUE(patient.wait_for(EngineStatus::kInTrial));
+  const Vec3 first_target = engine.geometry()->targets[0].position;
+  patient.hold(0.5);
+  const auto paused = engine.pause();
+  ASSERT_EQ(paused.size(), 1u);
+  EXPECT_EQ(paused[0].type, EventType::kTrialEnd);
+  EXPECT_EQ(paused[0].result->outcome, Outcome::kAborted);
+  EXPECT_EQ(engine.status(), EngineStatus::kPaused);
+  EXPECT_EQ(engine.state_json()["status"], "paused");
+  EXPECT_TRUE(engine.state_json()["time_left_s"].is_null());
+  patient.hold(30.0);  // longer than any time limit or rest: nothing happens
+  EXPECT_EQ(engine.status(), EngineStatus::kPaused);
+  EXPECT_EQ(engine.results().size(), 1u);
+  EXPECT_TRUE(engine.pause().empty());
+  EXPECT_TRUE(engine.skip().empty());  // nothing to skip while paused
+  EXPECT_TRUE(engine.resume().empty());
+  patient.step();
+  EXPECT_EQ(engine.status(), EngineStatus::kResting);  // a fresh rest first
+  patient.hold(0.9);
+  EXPECT_EQ(engine.status(), EngineStatus::kResting);
+  ASSERT_TRUE(patient.wait_for(EngineStatus::kInTrial, 0.7));
+  expect_repeated_then_done(engine, patient, first_target);  // the aborted trial is repeated
+}
+
+TEST(TrainingEngine, PauseBeforeTheSessionWaitsForResume) {
+  TrainingEngine engine(single(ExerciseKind::kReach, 1, 1), kFree, 1);
+  Patient patient(engine, kFree.home());
+  engine.pause();
+  patient.hold(1.0);
+  EXPECT_TRUE(patient.events().empty());
+  engine.resume();
+  patient.step();
+  ASSERT_EQ(patient.events().size(), 1u);
+  EXPECT_EQ(patient.events()[0].type, EventType::kSessionStart);
+}
+
+TEST(TrainingEngine, SkipEndsTheRestThenSkipsTheTrialAsARepetition) {
+  TrainingPlan plan = single(ExerciseKind::kReach, 1, 2, 5.0);
+  plan.adaptive.up_after = 1;
+  plan.adaptive.down_after = 1;
+  TrainingEngine engine(plan, kFree, 1);
+  Patient patient(engine, kFree.home() + Vec3(0.3, 0.0, 0.0));  // away from the start zone
+  patient.hold(1.0);
+  ASSERT_EQ(engine.status(), EngineStatus::kResting);
+  EXPECT_TRUE(engine.skip().empty());
+  EXPECT_EQ(engine.status(), EngineStatus::kWaitingStart);  // the rest is over
+  patient.hold(2.0);
+  EXPECT_EQ(engine.status(), EngineStatus::kWaitingStart);  // still not at the start
+  const auto skipped = engine.skip();  // the waiting trial starts and is skipped at once
+  ASSERT_GE(skipped.size(), 2u);       // trial_start, its first phase, trial_end
+  EXPECT_EQ(skipped.front().type, EventType::kTrialStart);
+  EXPECT_EQ(skipped.back().type, EventType::kTrialEnd);
+  EXPECT_EQ(skipped.back().result->outcome, Outcome::kSkipped);
+  EXPECT_FALSE(skipped.back().result->success);
+  EXPECT_EQ(skipped.back().result->to_json()["outcome"], "skipped");
+  patient.move(kFree.home(), 0.5);
+  ASSERT_TRUE(patient.wait_for(EngineStatus::kInTrial));
+  patient.hold(0.5);
+  const auto second = engine.skip();  // a running trial: skipped; it was the last repetition
+  ASSERT_EQ(second.size(), 2u);
+  EXPECT_EQ(second[0].result->outcome, Outcome::kSkipped);
+  EXPECT_EQ(second[1].type, EventType::kSessionEnd);
+  EXPECT_TRUE(engine.done());
+  EXPECT_TRUE(engine.skip().empty());
+  // Skipped trials neither change the level (up/down after 1) nor count as trials.
+  EXPECT_EQ(engine.results()[1].level, 1);
+  EXPECT_TRUE(patient.events_of(EventType::kLevelChange).empty());
+  const SessionSummary s = second[1].summary.value();
+  EXPECT_EQ(s.trials, 0);
+  EXPECT_EQ(s.skipped, 2);
+  EXPECT_EQ(s.to_json()["skipped"], 2);
 }
 
 /// Plays the default plan with a correct patient; returns every event as JSON text, and the CSV.

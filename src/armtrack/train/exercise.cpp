@@ -68,6 +68,8 @@ std::string_view outcome_name(Outcome outcome) {
       return "drop";
     case Outcome::kAborted:
       return "aborted";
+    case Outcome::kSkipped:
+      return "skipped";
   }
   return "aborted";
 }

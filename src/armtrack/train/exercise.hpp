@@ -37,7 +37,8 @@ enum class Outcome : std::uint8_t {
   kSuccess,
   kTimeout,  ///< the time limit passed before the goal
   kDrop,     ///< the object was dropped (grasp-and-place)
-  kAborted,  ///< tracking was lost or the session was stopped; the trial is repeated
+  kAborted,  ///< tracking was lost, the session was paused or stopped; the trial is repeated
+  kSkipped,  ///< the patient or therapist moved on ("next"): counts as done, not for the levels
 };
 
 std::string_view exercise_name(ExerciseKind kind);

@@ -32,6 +32,8 @@ std::string_view status_name(EngineStatus status) {
       return "trial";
     case EngineStatus::kDone:
       return "done";
+    case EngineStatus::kPaused:
+      return "paused";
   }
   return "done";
 }
@@ -56,8 +58,9 @@ TrainingEngine::~TrainingEngine() = default;
 
 const std::vector<TrialEvent>& TrainingEngine::update(const arm::ArmPose& pose) {
   events_.clear();
-  if (status_ == EngineStatus::kDone) {
+  if (status_ == EngineStatus::kDone || status_ == EngineStatus::kPaused) {
     last_pose_ = pose;
+    if (pose.calibration == arm::CalibrationState::kTracking) last_tracking_ = pose;
     return events_;
   }
   if (pose.calibration != arm::CalibrationState::kTracking) {
@@ -103,6 +106,40 @@ const std::vector<TrialEvent>& TrainingEngine::finish() {
     end_trial(false);
   }
   end_session(last_pose_.t);
+  return events_;
+}
+
+const std::vector<TrialEvent>& TrainingEngine::pause() {
+  events_.clear();
+  if (status_ == EngineStatus::kDone || status_ == EngineStatus::kPaused) return events_;
+  if (trial_) {
+    trial_->abort(last_pose_.t);
+    end_trial(true);
+  }
+  status_ = EngineStatus::kPaused;
+  return events_;
+}
+
+const std::vector<TrialEvent>& TrainingEngine::resume() {
+  events_.clear();
+  // The next tracking pose begins the session, or a fresh rest (update()'s return from
+  // waiting for calibration).
+  if (status_ == EngineStatus::kPaused) status_ = EngineStatus::kWaitingCalibration;
+  return events_;
+}
+
+const std::vector<TrialEvent>& TrainingEngine::skip() {
+  events_.clear();
+  if (status_ == EngineStatus::kResting) {
+    rest_until_ = last_pose_.t;
+    status_ = EngineStatus::kWaitingStart;
+    return events_;
+  }
+  if (status_ == EngineStatus::kWaitingStart) start_trial(last_pose_);
+  if (trial_) {
+    trial_->abort(last_pose_.t, Outcome::kSkipped);
+    end_trial(true);
+  }
   return events_;
 }
 
@@ -155,7 +192,7 @@ void TrainingEngine::end_trial(bool prepare) {
   events_.push_back(std::move(e));
   if (r.outcome != Outcome::kAborted) {
     ++done_in_item_;
-    adapt(r.success, r.end_s);
+    if (r.outcome != Outcome::kSkipped) adapt(r.success, r.end_s);
     final_levels_[item_] = level_;
     if (done_in_item_ >= plan_.exercises[item_].repetitions) {
       ++item_;
@@ -220,8 +257,8 @@ SessionSummary TrainingEngine::summary() const {
     it->final_level = final_levels_[i];  // the last entry of the kind decides
   }
   for (const TrialResult& r : results_) {
-    if (r.outcome == Outcome::kAborted) {
-      ++s.aborted;
+    if (r.outcome == Outcome::kAborted || r.outcome == Outcome::kSkipped) {
+      ++(r.outcome == Outcome::kAborted ? s.aborted : s.skipped);
       continue;
     }
     ++s.trials;

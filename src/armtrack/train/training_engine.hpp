@@ -23,7 +23,8 @@ enum class EngineStatus : std::uint8_t {
   kResting,             ///< the rest between trials
   kWaitingStart,        ///< the next trial waits for its start condition (kStartHoldS)
   kInTrial,
-  kDone,  ///< the plan is complete (or finish() was called)
+  kDone,    ///< the plan is complete (or finish() was called)
+  kPaused,  ///< pause(): nothing runs until resume()
 };
 std::string_view status_name(EngineStatus status);
 
@@ -48,9 +49,21 @@ class TrainingEngine {
   const std::vector<TrialEvent>& update(const arm::ArmPose& pose);
   /// Stops the session at the last pose: aborts a running trial and reports session_end.
   const std::vector<TrialEvent>& finish();
+  /// The patient's controls (the viewer's big buttons); each returns its events (valid until the
+  /// next call) and does nothing when the session is done.
+  /// Pause: a running trial ends as aborted (not counted, repeated with new targets after the
+  /// pause, as after lost tracking); no rest, start or time limit runs until resume().
+  const std::vector<TrialEvent>& pause();
+  /// Ends a pause: a fresh rest (once tracking), then the next trial as usual.
+  const std::vector<TrialEvent>& resume();
+  /// Next: a running trial (or one waiting for its start condition, which starts and ends at
+  /// once) ends as skipped — one of its entry's repetitions, not counted by the adaptive rule;
+  /// during a rest, the rest ends now. Nothing while paused or waiting for calibration.
+  const std::vector<TrialEvent>& skip();
 
   EngineStatus status() const { return status_; }
   bool done() const { return status_ == EngineStatus::kDone; }
+  bool paused() const { return status_ == EngineStatus::kPaused; }
   /// Every trial that ended, in order (aborted ones included, outcome kAborted).
   const std::vector<TrialResult>& results() const { return results_; }
   SessionSummary summary() const;

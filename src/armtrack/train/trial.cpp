@@ -26,13 +26,13 @@ void Trial::update(const arm::ArmPose& pose, std::vector<TrialEvent>& events) {
   events_ = nullptr;
 }
 
-void Trial::abort(double t) {
+void Trial::abort(double t, Outcome outcome) {
   if (finished_) return;
   if (t > t_) {
     phase_time_[static_cast<std::size_t>(phase_)] += t - std::max(t_, t0_);
     t_ = t;
   }
-  finish(Outcome::kAborted);
+  finish(outcome);
 }
 
 void Trial::set_phase(Phase phase) {

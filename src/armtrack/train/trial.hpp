@@ -33,8 +33,8 @@ class Trial {
 
   /// One calibrated pose (the start pose first). Appends the trial's events to `events`.
   void update(const arm::ArmPose& pose, std::vector<TrialEvent>& events);
-  /// Ends the trial now as aborted (tracking lost, session stopped).
-  void abort(double t);
+  /// Ends the trial now as aborted (tracking lost, paused, session stopped) or as skipped.
+  void abort(double t, Outcome outcome = Outcome::kAborted);
 
   bool finished() const { return finished_; }
   /// Valid once finished().

@@ -119,6 +119,7 @@ nlohmann::json SessionSummary::to_json() const {
           {"trials", trials},
           {"successes", successes},
           {"aborted", aborted},
+          {"skipped", skipped},
           {"blocks_moved", static_cast<long long>(blocks_moved)},
           {"exercises", std::move(per)}};
 }

@@ -63,9 +63,10 @@ struct ExerciseSummary {
 struct SessionSummary {
   double start_s = kNaN;  ///< first calibrated pose, s
   double end_s = kNaN;
-  int trials = 0;  ///< completed (not aborted)
+  int trials = 0;  ///< completed (not aborted, not skipped)
   int successes = 0;
   int aborted = 0;
+  int skipped = 0;  ///< ended by skip() ("next"); not in `trials`
   double blocks_moved = 0.0;
   std::vector<ExerciseSummary> exercises;  ///< in plan order, one per exercise kind present
   nlohmann::json to_json() const;
