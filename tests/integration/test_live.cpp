@@ -23,6 +23,7 @@
 #include "armtrack/live/server.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
+#include "armtrack/train/training_engine.hpp"
 #include "testing.hpp"
 
 namespace armtrack {
@@ -136,12 +137,15 @@ TEST(LiveServe, StreamsTheEmulatedBoardAndMatchesTheOfflineReplay) {
   // The poses of the whole start protocol (still N-pose, elbow and shoulder cycles, ≈ 30 s) and
   // two seconds of tracking after it: `armtrack arm` below needs the complete protocol.
   std::vector<json> poses;
+  std::vector<json> train_events;  // the exercise engine's, on the same stream
   std::size_t tracking = 0;
   const auto t_start = std::chrono::steady_clock::now();
   while (tracking < static_cast<std::size_t>(2 * rate)) {
     auto text = client.read(5s);
     ASSERT_TRUE(text.has_value()) << "no pose within 5 s; " << serve.output();
     json msg = json::parse(*text);
+    if (msg["type"] == "train") train_events.push_back(msg["event"]);
+    if (msg["type"] == "train" || msg["type"] == "train_geometry") continue;
     ASSERT_EQ(msg["type"], "pose");
     if (msg["calibration"]["state"] == "tracking") ++tracking;
     poses.push_back(std::move(msg));
@@ -194,6 +198,21 @@ TEST(LiveServe, StreamsTheEmulatedBoardAndMatchesTheOfflineReplay) {
     EXPECT_EQ(p["hook_open_mm"].get<double>(), f.pose.hook_open_mm);
     EXPECT_EQ(p["calibration"]["state"], live::calibration_state_name(f.pose.calibration));
   }
+
+  // The exercise engine on the replayed poses (the offline re-scoring) reports what the live
+  // one streamed: the same state at every pose and the same events.
+  train::TrainingEngine engine(
+      train::default_plan(), train::workspace_from_config(config, train::WorkspaceMode::kFreeSpace),
+      /*seed=*/1);
+  std::vector<json> offline_events;
+  for (const json& p : poses) {
+    for (const auto& e : engine.update(offline[p["seq"].get<std::uint64_t>()].pose))
+      offline_events.push_back(e.to_json());
+    ASSERT_EQ(p["train"]["status"], train::status_name(engine.status())) << p["seq"];
+    ASSERT_EQ(p["train"]["t"], engine.state_json()["t"]);
+  }
+  EXPECT_EQ(train_events, offline_events);
+  EXPECT_FALSE(offline_events.empty()) << "the session started once tracking";
 
   // And the offline command line: `armtrack convert` the recording, `armtrack arm` the CSV. Its
   // numbers pass through CSV text, so they agree to the CSV's precision, not bit for bit.
@@ -281,6 +300,71 @@ TEST(LiveDemo, TakesAFreePortWhenItsPortIsInUse) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("cannot listen on 127.0.0.1:" + busy_port), std::string::npos)
       << r.output;
+}
+
+/// The emulated session's port once serve/demo printed its URLs (0 if it did not).
+std::uint16_t port_of(Process& p) {
+  const auto m = p.wait_for(std::regex(R"(viewer: http://127\.0\.0\.1:(\d+)/\?token=)"), 30s);
+  return m.empty() ? 0 : static_cast<std::uint16_t>(std::stoi(m[1].str()));
+}
+
+std::string api_get(std::uint16_t port, const std::string& path) {
+  return live::raw_http_exchange("127.0.0.1", port,
+                                 "GET " + path +
+                                     " HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: "
+                                     "Bearer " +
+                                     std::string(kToken) + "\r\nConnection: close\r\n\r\n",
+                                 3000ms);
+}
+
+// The exercise engine runs on the live poses: the hello names its mode, a new viewer gets the
+// retained geometry message, every pose carries the engine's state, the API answers; with
+// --no-training none of it; a bad --plan file is refused before anything starts.
+TEST(LiveServe, TrainingOnTheStreamAndTheApi) {
+  testing::TempDir dir;
+  for (const bool training : {true, false}) {
+    std::vector<std::string> args{"serve",     "--emulate", "--http-port",  "0",
+                                  "--token",   kToken,      "--record-dir", (dir / "rec").string(),
+                                  "--seconds", "30"};
+    if (!training) args.push_back("--no-training");
+    Process serve(args);
+    const auto port = port_of(serve);
+    ASSERT_NE(port, 0) << serve.output();
+    live::WsClientOptions o;
+    o.port = port;
+    o.token = kToken;
+    live::WsClient c(o);
+    const json hello = json::parse(c.read(5000ms).value_or("{}"));
+    if (training) {
+      EXPECT_EQ(hello["training"], "free_space");
+      const json geometry = json::parse(c.read(5000ms).value_or("{}"));
+      EXPECT_EQ(geometry["type"], "train_geometry");
+      EXPECT_EQ(geometry["workspace"]["mode"], "free_space");
+    } else {
+      EXPECT_TRUE(hello["training"].is_null());
+    }
+    const json pose = json::parse(c.read(5000ms).value_or("{}"));
+    ASSERT_EQ(pose["type"], "pose");
+    const std::string trials = api_get(port, "/api/trials");
+    if (training) {
+      EXPECT_EQ(pose["train"]["status"], "waiting_calibration");
+      EXPECT_EQ(pose["train"]["session"], 1);
+      EXPECT_EQ(live::http_status(trials), 200) << trials;
+      EXPECT_NE(trials.find("\"trials\":[]"), std::string::npos) << trials;
+      EXPECT_EQ(live::http_status(api_get(port, "/api/plan")), 200);
+    } else {
+      EXPECT_FALSE(pose.contains("train"));
+      EXPECT_EQ(live::http_status(trials), 404);
+    }
+    c.close();
+    EXPECT_EQ(serve.interrupt(), 0) << serve.output();
+  }
+  std::ofstream(dir / "bad.json")
+      << R"({"exercises":[{"exercise":"juggle","level":1,"repetitions":1}]})";
+  const auto bad = testing::run_armtrack("serve --emulate --plan " + (dir / "bad.json").string() +
+                                         " --record-dir " + (dir / "rec").string());
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("unknown exercise \"juggle\""), std::string::npos) << bad.output;
 }
 
 TEST(LiveServe, BadUsageExitsTwo) {

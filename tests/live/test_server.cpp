@@ -206,6 +206,101 @@ TEST_F(ServerTest, StalledViewerDoesNotDelayTheOthers) {
   EXPECT_GT(s.stats().messages_dropped, 0u) << "the stalled viewer should have lost frames";
 }
 
+// /api/: token always; PUT/POST from a browser only from the own origin and as JSON; other
+// methods refused; the handler's answer (and its exceptions) as JSON; bodies over 16 KiB refused.
+TEST_F(ServerTest, ApiRequestsAreCheckedBeforeTheHandler) {
+  ServerConfig cfg = config();
+  std::atomic<int> calls{0};
+  std::string last_body;
+  cfg.api = [&](const ApiRequest& r) -> ApiResponse {
+    ++calls;
+    last_body = r.body;
+    if (r.path == "/api/throw") throw std::runtime_error("boom");
+    return {r.method == "GET" ? 200 : 201, "{\"method\":\"" + r.method + "\"}"};
+  };
+  Server s(cfg);
+  const std::string host = "127.0.0.1:" + std::to_string(s.port());
+  auto request = [&](const std::string& method, const std::string& target,
+                     const std::string& headers, const std::string& body = "") {
+    return raw_http_exchange("127.0.0.1", s.port(),
+                             method + " " + target + " HTTP/1.1\r\nHost: " + host + "\r\n" +
+                                 headers + "Content-Length: " + std::to_string(body.size()) +
+                                 "\r\nConnection: close\r\n\r\n" + body,
+                             3000ms);
+  };
+  const std::string auth = std::string("Authorization: Bearer ") + kToken + "\r\n";
+  const std::string json = "Content-Type: application/json\r\n";
+  EXPECT_EQ(http_status(request("GET", "/api/trials", "")), 401);
+  EXPECT_EQ(http_status(request("POST", "/api/control", json, "{}")), 401);
+  EXPECT_EQ(calls.load(), 0);
+  const std::string got = request("GET", "/api/trials", auth);
+  EXPECT_EQ(http_status(got), 200);
+  EXPECT_NE(got.find("Content-Type: application/json"), std::string::npos) << got;
+  EXPECT_NE(got.find("{\"method\":\"GET\"}"), std::string::npos) << got;
+  EXPECT_EQ(http_status(request("POST", "/api/control", auth + json, R"({"a":1})")), 201);
+  EXPECT_EQ(last_body, R"({"a":1})");
+  EXPECT_EQ(http_status(request("PUT", "/api/plan",
+                                auth + "Content-Type: Application/JSON; charset=utf-8\r\n", "{}")),
+            201);
+  EXPECT_EQ(http_status(request("POST", "/api/control",
+                                auth + json + "Origin: http://" + host + "\r\n", "{}")),
+            201);
+  const int before = calls.load();
+  // A page of another site, a form post (no JSON type), odd methods: the handler never runs.
+  EXPECT_EQ(http_status(request("POST", "/api/control",
+                                auth + json + "Origin: http://evil.example\r\n", "{}")),
+            403);
+  EXPECT_EQ(http_status(request("POST", "/api/control",
+                                auth + "Content-Type: application/x-www-form-urlencoded\r\n",
+                                "action=start")),
+            415);
+  EXPECT_EQ(http_status(request("POST", "/api/control", auth, "{}")), 415);
+  EXPECT_EQ(http_status(request("DELETE", "/api/plan", auth)), 405);
+  EXPECT_EQ(http_status(request("PATCH", "/api/plan", auth + json, "{}")), 405);
+  EXPECT_EQ(http_status(request("POST", "/index.html", auth + json, "{}")), 405);
+  const std::string big(20 * 1024, ' ');
+  const int too_big = http_status(request("PUT", "/api/plan", auth + json, big));
+  EXPECT_TRUE(too_big == 431 || too_big == 413) << too_big;
+  EXPECT_EQ(calls.load(), before);
+  const std::string failed = request("GET", "/api/throw", auth);
+  EXPECT_EQ(http_status(failed), 500);
+  EXPECT_NE(failed.find("{\"error\":\"internal error\"}"), std::string::npos) << failed;
+  EXPECT_EQ(log().find(kToken), std::string::npos) << "the token must never be logged";
+  // Without a handler: 404.
+  Server plain(config());
+  EXPECT_EQ(
+      http_status(raw_http_exchange(
+          "127.0.0.1", plain.port(),
+          "GET /api/trials HTTP/1.1\r\nHost: x\r\n" + auth + "Connection: close\r\n\r\n", 3000ms)),
+      404);
+}
+
+// Events reach every viewer whatever its decimation, are never dropped for a lagging viewer, and
+// the retained one is sent to a viewer that connects later, right after the hello.
+TEST_F(ServerTest, EventsAreNotDecimatedAndRetainedOnesGreetNewViewers) {
+  ServerConfig cfg = config();
+  cfg.client_queue_frames = 4;
+  Server s(cfg);
+  s.set_hello("hello");
+  WsClientOptions o = ws_options(s);
+  o.target = "/stream?decimate=5";
+  WsClient c(o);
+  EXPECT_EQ(c.read(2000ms).value_or(""), "hello");
+  while (s.stats().clients < 1) std::this_thread::sleep_for(5ms);
+  s.publish(std::make_shared<const std::string>("pose 0"), 0);
+  s.publish_event(std::make_shared<const std::string>("event a"));
+  s.publish(std::make_shared<const std::string>("pose 1"), 1);  // decimated away
+  s.publish_event(std::make_shared<const std::string>("geometry 1"), "geometry");
+  s.publish_event(std::make_shared<const std::string>("geometry 2"), "geometry");
+  EXPECT_EQ(c.read(2000ms).value_or(""), "pose 0");
+  EXPECT_EQ(c.read(2000ms).value_or(""), "event a");
+  EXPECT_EQ(c.read(2000ms).value_or(""), "geometry 1");
+  EXPECT_EQ(c.read(2000ms).value_or(""), "geometry 2");
+  WsClient late(ws_options(s));
+  EXPECT_EQ(late.read(2000ms).value_or(""), "hello");
+  EXPECT_EQ(late.read(2000ms).value_or(""), "geometry 2");  // the latest of its key only
+}
+
 TEST_F(ServerTest, APortInUseIsAListenError) {
   Server first(config());
   ServerConfig cfg = config();

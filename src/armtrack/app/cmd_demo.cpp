@@ -18,12 +18,13 @@ const Registration reg{
       o->any_port_if_busy = true;
       sub.add_option("--scenario", o->scenario, "Scenario the emulated board plays")
           ->capture_default_str();
-      sub.add_option("--seed", o->seed, "Seed of the scenario")->capture_default_str();
+      sub.add_option("--seed", o->seed,
+                     "Seed of the scenario and of the exercises' target placement")
+          ->capture_default_str();
       add_live_options(sub, o);
       return [o] {
-        return run_live_session(*o, "demo", [o] {
-          return std::make_unique<EmulatedBoard>(o->scenario, o->seed);
-        });
+        return run_live_session(
+            *o, "demo", [o] { return std::make_unique<EmulatedBoard>(o->scenario, o->seed); });
       };
     }};
 

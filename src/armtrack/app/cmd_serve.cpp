@@ -19,7 +19,8 @@ const Registration reg{
       port->excludes(emu);
       sub.add_option("--scenario", o->scenario, "Scenario the emulated board plays")
           ->capture_default_str();
-      sub.add_option("--seed", o->seed, "Seed of the emulated scenario")
+      sub.add_option("--seed", o->seed,
+                     "Seed of the emulated scenario and of the exercises' target placement")
           ->capture_default_str();
       sub.add_option("--arm-config", o->session.arm_config,
                      "arm.json (segments, mountings, sensors); required with --port");
@@ -32,7 +33,8 @@ const Registration reg{
       return [o, emulate] {
         if (o->port.empty() && !*emulate) throw UsageError("give --port DEVICE or --emulate");
         return run_live_session(*o, "serve", [o]() -> std::unique_ptr<live::BoardLink> {
-          if (!o->port.empty()) return std::make_unique<live::SerialBoardLink>(o->port, o->segments);
+          if (!o->port.empty())
+            return std::make_unique<live::SerialBoardLink>(o->port, o->segments);
           return std::make_unique<EmulatedBoard>(o->scenario, o->seed);
         });
       };

@@ -1,5 +1,5 @@
 // Options and the run loop shared by `armtrack serve` and `armtrack demo` (one behaviour, one
-// set of flags): server, security, sinks, recording; runs until Ctrl-C.
+// set of flags): server, security, training plan, sinks, recording; runs until Ctrl-C.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -21,6 +21,7 @@
 #include "armtrack/live/live_session.hpp"
 #include "armtrack/live/security.hpp"
 #include "armtrack/live/web_paths.hpp"
+#include "armtrack/train/plan.hpp"
 
 namespace armtrack::app {
 
@@ -36,7 +37,9 @@ struct LiveOptions {
   std::string token;
   std::string web;
   std::string record_dir;
-  std::string osc;  // host:port
+  std::string plan;          // --plan FILE; empty = train::default_plan()
+  bool no_training = false;  // --no-training: tracking only
+  std::string osc;           // host:port
   std::string osc_mode = "both";
   bool left_arm = false;
   std::string mqtt;  // host:port
@@ -94,6 +97,10 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
                  "build-tree binary the source tree's web/)");
   sub.add_option("--record-dir", o->record_dir,
                  "Folder of the session recordings (default ~/.local/share/armtrack/sessions)");
+  sub.add_option("--plan", o->plan,
+                 "Training plan (JSON, docs/training.md) of the first session (default: the "
+                 "built-in plan; the viewer's API can replace it for the next start)");
+  sub.add_flag("--no-training", o->no_training, "Tracking only: no exercises, no training API");
   sub.add_option("--osc", o->osc, "Send OSC/VMC to HOST[:PORT] (VMC's default port 39539)");
   sub.add_option("--osc-mode", o->osc_mode, "OSC messages: armtrack, vmc or both")
       ->capture_default_str();
@@ -136,6 +143,11 @@ inline void finish_live_options(LiveOptions& o) {
   }
   s.server.log = [](const std::string& line) { std::cerr << "armtrack: " << line << "\n"; };
   if (!o.record_dir.empty()) s.record_dir = o.record_dir;
+  if (o.no_training && !o.plan.empty())
+    throw UsageError("--plan and --no-training exclude each other");
+  s.training = !o.no_training;
+  if (!o.plan.empty()) s.plan = train::read_plan(o.plan);
+  s.training_seed = o.seed;
   if (!o.osc.empty()) {
     live::OscSettings osc;
     std::tie(osc.host, osc.port) = parse_host_port(o.osc, "--osc", 39539);

@@ -83,6 +83,7 @@ std::string encode_pose_message(const LiveFrame& f, std::chrono::steady_clock::t
        {{"state", calibration_state_name(p.calibration)}, {"progress", p.calibration_progress}}},
       {"latency_ms", latency_ms},
   };
+  if (!f.train.is_null()) msg["train"] = f.train;
   return msg.dump();
 }
 
@@ -101,6 +102,7 @@ std::string encode_hello_message(const SessionInfo& info, bool read_only) {
        {{"upper_arm", {{"length_m", info.upper_arm_length_m}}},
         {"forearm", {{"length_m", info.forearm_length_m}}}}},
       {"read_only", read_only},
+      {"training", info.training_mode.empty() ? json(nullptr) : json(info.training_mode)},
   };
   return msg.dump();
 }

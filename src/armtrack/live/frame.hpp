@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "armtrack/arm/arm_pose.hpp"
@@ -42,6 +43,8 @@ struct LiveFrame {
   arm::ArmPose pose;               ///< t is the device time, s
   std::array<ImuValues, 2> imu{};  ///< upper_arm, forearm (kSegmentNames)
   LinkInfo link;
+  /// The exercise engine's state at this pose (LiveTraining::update), null without training.
+  nlohmann::json train;
   /// When the host received the last byte of the newest sample in this frame.
   std::chrono::steady_clock::time_point received{};
 };
@@ -61,6 +64,8 @@ struct SessionInfo {
   std::string source;      ///< "emulated:<scenario>" or the port path
   std::string filter;      ///< orientation filter name
   std::string session_id;  ///< random id (never a patient name)
+  /// Workspace mode of the exercises ("free_space", "table_top"); empty without training.
+  std::string training_mode;
 };
 std::string encode_hello_message(const SessionInfo& info, bool read_only);
 

@@ -9,6 +9,8 @@
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/text_file.hpp"
 #include "armtrack/live/security.hpp"
+#include "armtrack/live/training_api.hpp"
+#include "armtrack/train/workspace.hpp"
 
 namespace armtrack::live {
 
@@ -82,8 +84,32 @@ void LiveSession::start() {
   recording_ = settings_.record_dir / (utc_stamp() + "-" + session_id_ + ".atlog");
   ps.raw_log = recording_;
 
+  // The exercises: the workspace mode follows the board's segments.
+  std::string training_mode;
+  if (settings_.training) {
+    const train::WorkspaceMode mode = workspace_mode_for(ps.segments);
+    training_mode = std::string(train::workspace_mode_name(mode));
+    training_ = std::make_unique<LiveTraining>(
+        settings_.plan, train::workspace_from_config(arm_config, mode), settings_.training_seed,
+        [this](std::string message, std::string key) {
+          if (Server* s = publish_to_.load())
+            s->publish_event(std::make_shared<const std::string>(std::move(message)),
+                             std::move(key));
+        });
+    ps.training = training_.get();
+  }
+  ServerConfig server_config = settings_.server;
+  server_config.api = [training = training_.get(), this](const ApiRequest& request) {
+    return handle_training_api({training,
+                                [this] {
+                                  Pipeline* p = running_pipeline_.load();
+                                  return p && p->request_recalibration();
+                                }},
+                               request);
+  };
+
   // Server first, so a port in use fails before anything else starts.
-  server_ = std::make_unique<Server>(settings_.server);
+  server_ = std::make_unique<Server>(server_config);
   SessionInfo info;
   info.rate_hz = arm_config.rate_hz;
   info.imu_count = acq.imu_count;
@@ -92,7 +118,10 @@ void LiveSession::start() {
   info.source = board_.name();
   info.filter = "arm-tracker";
   info.session_id = session_id_;
+  info.training_mode = training_mode;
   server_->set_hello(encode_hello_message(info, true));
+  publish_to_ = server_.get();
+  if (training_) training_->announce();
   ws_sink_ = std::make_unique<ServerSink>(*server_);
   std::vector<FrameSink*> sinks{ws_sink_.get()};
   if (settings_.osc) {
@@ -113,9 +142,11 @@ void LiveSession::start() {
   acq.port = device_path_;
   pipeline_ = std::make_unique<Pipeline>(ps, sinks);
   pipeline_->start();
+  running_pipeline_ = pipeline_.get();
 }
 
 void LiveSession::stop() {
+  running_pipeline_ = nullptr;
   if (pipeline_) pipeline_->stop();
   if (board_open_) board_.close();
   board_open_ = false;

@@ -1,15 +1,17 @@
 // A whole live session as `armtrack serve` and `armtrack demo` run it: the board (a BoardLink: a
 // serial port, or the emulated board app/ puts on a pseudo-terminal — the same serial code reads
-// either), the pipeline with its recording, the HTTP/WebSocket server and the optional OSC and
-// MQTT sinks.
+// either), the pipeline with its recording, the exercise engine on its poses, the HTTP/WebSocket
+// server (viewer, stream, training API) and the optional OSC and MQTT sinks.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "armtrack/live/board_link.hpp"
+#include "armtrack/live/live_training.hpp"
 #include "armtrack/live/mqtt_sink.hpp"
 #include "armtrack/live/osc_sink.hpp"
 #include "armtrack/live/pipeline.hpp"
@@ -25,6 +27,12 @@ struct LiveSessionSettings {
   /// Folder of the session recordings (<UTC time>-<session id>.atlog).
   std::filesystem::path record_dir;
   ServerConfig server;
+  /// Run the exercise engine on the poses (false: tracking only, `--no-training`).
+  bool training = true;
+  /// The plan of the first training session (`--plan`; later ones: PUT /api/plan).
+  train::TrainingPlan plan = train::default_plan();
+  /// Seed of the targets' placement (train::TrainingEngine).
+  std::uint64_t training_seed = 1;
   std::optional<OscSettings> osc;
   std::optional<MqttSettings> mqtt;
 };
@@ -55,6 +63,8 @@ class LiveSession {
 
   Server* server() { return server_.get(); }
   Pipeline* pipeline() { return pipeline_.get(); }
+  /// The exercise engine (nullptr without training; valid after start()).
+  LiveTraining* training() { return training_.get(); }
 
  private:
   LiveSessionSettings settings_;
@@ -64,6 +74,10 @@ class LiveSession {
   std::string session_id_;
   std::filesystem::path recording_;
   int imu_count_ = 2;
+  // The training outlives the server, whose API handler uses it.
+  std::unique_ptr<LiveTraining> training_;
+  std::atomic<Server*> publish_to_{nullptr};          // where training messages go once serving
+  std::atomic<Pipeline*> running_pipeline_{nullptr};  // for the API's recalibrate
   std::unique_ptr<Server> server_;
   std::unique_ptr<FrameSink> ws_sink_;
   std::unique_ptr<OscSink> osc_;

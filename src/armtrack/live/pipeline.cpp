@@ -5,6 +5,7 @@
 
 #include "armtrack/core/error.hpp"
 #include "armtrack/io/recording_tap.hpp"
+#include "armtrack/live/live_training.hpp"
 #include "armtrack/live/pose_chain.hpp"
 
 namespace armtrack::live {
@@ -61,6 +62,7 @@ void Pipeline::process() {
       if (queue_.closed()) break;
       continue;
     }
+    if (recalibrate_.exchange(false)) chain_->recalibrate();
     auto frame = chain_->add(*sample);
     incomplete_ = chain_->incomplete();
     if (!frame) continue;
@@ -73,6 +75,7 @@ void Pipeline::process() {
     frame->link.dropped = queue_.dropped();
     calibration_ = static_cast<int>(frame->pose.calibration);
     calibration_progress_ = frame->pose.calibration_progress;
+    if (settings_.training) frame->train = settings_.training->update(frame->pose);
     auto json = std::make_shared<const std::string>(
         encode_pose_message(*frame, std::chrono::steady_clock::now()));
     for (FrameSink* sink : sinks_) sink->publish(*frame, json);
@@ -100,6 +103,12 @@ PipelineStats Pipeline::stats() const {
   s.acquisition_tid = acquisition_tid_.load();
   s.processing_tid = processing_tid_.load();
   return s;
+}
+
+bool Pipeline::request_recalibration() {
+  if (!started_) return false;
+  recalibrate_ = true;
+  return true;
 }
 
 std::string Pipeline::error() const {

@@ -27,6 +27,7 @@ class RecordingTap;
 
 namespace armtrack::live {
 
+class LiveTraining;
 class PoseChain;
 
 /// Where frames go. Called on the processing thread; must return quickly.
@@ -45,6 +46,9 @@ struct PipelineSettings {
   /// The session's raw log (.atlog); required — every session is recorded.
   std::filesystem::path raw_log;
   std::size_t queue_samples = 1024;  ///< between acquisition and processing (≈ 5 s at 2×100 Hz)
+  /// The exercise engine fed with every pose (its state goes into each frame); must outlive the
+  /// pipeline. nullptr: tracking only.
+  LiveTraining* training = nullptr;
 };
 
 struct PipelineStats {
@@ -73,6 +77,9 @@ class Pipeline {
   PipelineStats stats() const;
   /// The acquisition failed for good (its one-line error()), or "".
   std::string error() const;
+  /// Asks the processing thread to start the arm tracker over (the start protocol again) before
+  /// its next sample; false when the pipeline is not running.
+  bool request_recalibration();
 
  private:
   void process();
@@ -90,7 +97,8 @@ class Pipeline {
   std::atomic<double> calibration_progress_{0.0};
   std::atomic<long> acquisition_tid_{0};
   std::atomic<long> processing_tid_{0};
-  bool started_ = false;
+  std::atomic<bool> recalibrate_{false};
+  std::atomic<bool> started_{false};
 };
 
 }  // namespace armtrack::live

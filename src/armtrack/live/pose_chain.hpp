@@ -34,11 +34,13 @@ class PoseChain {
   /// Counters skipped because one IMU's sample was missing (or came twice).
   std::uint64_t incomplete() const { return incomplete_ + grouper_.duplicates(); }
   const arm::ArmTracker& tracker() const { return tracker_; }
+  /// Starts the tracker over: it waits for the start protocol (still N-pose …) again.
+  void recalibrate() { tracker_.reset(); }
 
  private:
   arm::ArmTracker tracker_;
   std::array<int, 4> slot_of_sensor_{-1, -1, -1, -1};  // sensor id → 0 upper arm, 1 forearm
-  protocol::CounterGrouper grouper_{2};  // slot 0 upper arm, 1 forearm
+  protocol::CounterGrouper grouper_{2};                // slot 0 upper arm, 1 forearm
   std::uint64_t incomplete_ = 0;
 };
 

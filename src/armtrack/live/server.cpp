@@ -100,6 +100,16 @@ void Server::publish(std::shared_ptr<const std::string> message, std::uint64_t s
   });
 }
 
+void Server::publish_event(std::shared_ptr<const std::string> message, std::string retain_key) {
+  Impl* s = impl_.get();
+  if (s->stopping) return;
+  net::post(s->ioc, [s, key = std::move(retain_key),
+                     m = Message{std::move(message), 0, {}, /*event=*/true}] {
+    if (!key.empty()) s->retained[key] = m;
+    for (StreamClient* c : s->clients) c->deliver(m);
+  });
+}
+
 ServerStats Server::stats(bool clear_latencies) const {
   ServerStats st;
   st.clients = impl_->client_count.load();

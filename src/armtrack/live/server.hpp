@@ -27,6 +27,20 @@ class ListenError : public InputError {
   using InputError::InputError;
 };
 
+/// A request under /api/ as the server hands it to ServerConfig::api (token, method, Origin and
+/// Content-Type already checked; body at most 16 KiB).
+struct ApiRequest {
+  std::string method;  ///< GET, HEAD, PUT or POST
+  std::string path;    ///< percent-decoded, e.g. "/api/trials"
+  std::string body;
+};
+
+/// The answer: an HTTP status and a JSON body (one line for errors: {"error": "..."}).
+struct ApiResponse {
+  int status = 200;
+  std::string body;
+};
+
 struct ServerConfig {
   /// Address to bind. Anything but a loopback address exposes the server to the network.
   std::string listen_address = "127.0.0.1";
@@ -52,6 +66,10 @@ struct ServerConfig {
   std::uint32_t max_header_bytes = 8192;
   /// Most simultaneous connections; more are refused.
   std::size_t max_connections = 64;
+  /// Answers requests under /api/ (called on the I/O thread; must return quickly); unset → 404.
+  /// PUT and POST from a browser must come from the server's own origin (or an allowed one) and
+  /// carry Content-Type application/json.
+  std::function<ApiResponse(const ApiRequest&)> api;
   /// One line a call: refused requests, client errors, connects and disconnects.
   std::function<void(const std::string&)> log;
 };
@@ -87,6 +105,12 @@ class Server {
   /// decimation; `received` (host time the data arrived) feeds the latency statistics.
   void publish(std::shared_ptr<const std::string> message, std::uint64_t seq,
                std::chrono::steady_clock::time_point received = {});
+
+  /// Queues an event message (e.g. a training event) to every client: sent whatever its
+  /// decimation and never dropped for a lagging client (its oldest pose messages go instead).
+  /// With a `retain_key`, the latest message of that key is also sent to each new client right
+  /// after the hello.
+  void publish_event(std::shared_ptr<const std::string> message, std::string retain_key = {});
 
   /// Snapshot of the counters; `clear_latencies` empties the latency ring afterwards.
   ServerStats stats(bool clear_latencies = false) const;

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <boost/beast/websocket.hpp>
+#include <cctype>
+#include <nlohmann/json.hpp>
 
 #include "armtrack/live/security.hpp"
 
@@ -15,7 +17,6 @@ namespace websocket = beast::websocket;
 namespace {
 
 constexpr const char* kTokenCookie = "armtrack_token";
-
 
 template <class Stream>
 class HttpSession final : public Session, public std::enable_shared_from_this<HttpSession<Stream>> {
@@ -162,6 +163,7 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
       start_stream_session(impl_, std::move(stream_), peer_, decimate, std::move(req));
       return;
     }
+    if (path->starts_with("/api/")) return handle_api(req, *path);
     if (req.method() != http::verb::get && req.method() != http::verb::head) {
       return refuse(req, http::status::method_not_allowed, "method not allowed",
                     "only GET and HEAD");
@@ -192,6 +194,80 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     } else {
       res.body() = std::move(file->body);
       res.prepare_payload();
+    }
+    send(std::move(res), !req.keep_alive());
+  }
+
+  static std::string json_error(const std::string& message) {
+    return nlohmann::json{{"error", message}}.dump() + "\n";
+  }
+
+  Response json_response(const Request& req, int status, std::string body) {
+    Response res{static_cast<http::status>(status), req.version()};
+    res.set(http::field::server, "armtrack");
+    res.set(http::field::content_type, "application/json");
+    res.set(http::field::cache_control, "no-store");
+    res.set("X-Content-Type-Options", "nosniff");
+    res.set("Referrer-Policy", "no-referrer");
+    res.keep_alive(req.keep_alive());
+    res.body() = std::move(body);
+    res.prepare_payload();
+    return res;
+  }
+
+  void refuse_api(const Request& req, http::status status, const std::string& why) {
+    ++impl_.refused;
+    impl_.log("refused " + std::string(req.method_string()) + " from " + peer_ + ": " + why);
+    send(json_response(req, static_cast<int>(status), json_error(why)), !req.keep_alive());
+  }
+
+  // /api/…: the token has been checked. PUT/POST change the session, so a browser's must come
+  // from an allowed origin and be JSON (a cross-site form cannot send that without a CORS
+  // preflight, which this server never grants).
+  void handle_api(const Request& req, const std::string& path) {
+    const auto method = req.method();
+    const bool changes = method == http::verb::put || method == http::verb::post;
+    if (!changes && method != http::verb::get && method != http::verb::head) {
+      return refuse_api(req, http::status::method_not_allowed,
+                        "method " + std::string(req.method_string()) + " not allowed on " + path);
+    }
+    if (changes && !origin_allowed(req)) {
+      return refuse_api(req, http::status::forbidden,
+                        std::string(req.method_string()) + " " + path + " from foreign origin " +
+                            std::string(req[http::field::origin]));
+    }
+    if (changes) {
+      const auto type = req[http::field::content_type];
+      const auto semi = type.find(';');
+      std::string base(type.substr(0, semi == std::string_view::npos ? type.size() : semi));
+      while (!base.empty() && base.back() == ' ') base.pop_back();
+      std::transform(base.begin(), base.end(), base.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      if (base != "application/json") {
+        return refuse_api(req, http::status::unsupported_media_type,
+                          std::string(req.method_string()) + " " + path +
+                              ": Content-Type must be application/json");
+      }
+    }
+    if (!impl_.cfg.api) return refuse_api(req, http::status::not_found, "no API at " + path);
+    ApiResponse answer;
+    try {
+      answer = impl_.cfg.api({std::string(req.method_string()), path, req.body()});
+    } catch (const std::exception& e) {
+      impl_.log("API " + path + " failed: " + e.what());
+      answer = {500, json_error("internal error")};
+    }
+    if (answer.status >= 400) {
+      ++impl_.refused;
+      impl_.log(std::string(req.method_string()) + " " + path + " from " + peer_ + ": " +
+                std::to_string(answer.status));
+    }
+    if (answer.status < 100 || answer.status > 599) answer.status = 500;
+    Response res = json_response(req, answer.status, std::move(answer.body));
+    if (method == http::verb::head) {
+      const auto length = res.body().size();
+      res.body().clear();
+      res.content_length(length);
     }
     send(std::move(res), !req.keep_alive());
   }

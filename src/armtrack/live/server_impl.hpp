@@ -15,6 +15,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -42,11 +43,13 @@ constexpr bool kIsTls = !std::is_same_v<Stream, PlainStream>;
 using HttpRequest = http::request<http::string_body>;
 
 /// One message for the viewers: the JSON text, its frame number (decimation) and the host time
-/// its data arrived (latency statistics; default when it has none).
+/// its data arrived (latency statistics; default when it has none). An event is neither
+/// decimated nor dropped.
 struct Message {
   std::shared_ptr<const std::string> text;
   std::uint64_t seq = 0;
   Clock::time_point received{};
+  bool event = false;
 };
 
 /// Anything the server may have to shut down.
@@ -69,8 +72,9 @@ struct Server::Impl {
   ServerConfig cfg;
   StaticFiles files;
   // Declared before the io_context: handlers the io_context destroys on shutdown touch these.
-  std::unordered_set<Session*> sessions;  // I/O thread only
-  std::vector<StreamClient*> clients;     // I/O thread only
+  std::unordered_set<Session*> sessions;    // I/O thread only
+  std::vector<StreamClient*> clients;       // I/O thread only
+  std::map<std::string, Message> retained;  // I/O thread only: sent to new clients after hello
   std::atomic<std::size_t> client_count{0};
   std::atomic<std::uint64_t> sent{0}, dropped{0}, refused{0};
   mutable std::mutex mutex;  // guards hello, latencies

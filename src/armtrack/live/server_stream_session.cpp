@@ -16,8 +16,8 @@ namespace {
 
 template <class Stream>
 class StreamSession final : public Session,
-                        public StreamClient,
-                        public std::enable_shared_from_this<StreamSession<Stream>> {
+                            public StreamClient,
+                            public std::enable_shared_from_this<StreamSession<Stream>> {
  public:
   StreamSession(Server::Impl& impl, Stream&& stream, std::string peer, unsigned decimate)
       : impl_(impl), ws_(std::move(stream)), peer_(std::move(peer)), decimate_(decimate) {
@@ -44,10 +44,15 @@ class StreamSession final : public Session,
   }
 
   void deliver(const Message& m) override {
-    if (closing_ || m.seq % decimate_ != 0) return;
+    if (closing_ || (!m.event && m.seq % decimate_ != 0)) return;
     if (outbox_.size() >= impl_.cfg.client_queue_frames) {
-      // The front may be on the wire; drop the oldest one that is not.
-      const auto victim = writing_ ? outbox_.begin() + 1 : outbox_.begin();
+      // The front may be on the wire; drop the oldest one that is not, an event only when a
+      // client that stopped reading has four queues' worth of them.
+      const auto first = writing_ ? outbox_.begin() + 1 : outbox_.begin();
+      auto victim = first;
+      while (victim != outbox_.end() && victim->event) ++victim;
+      if (victim == outbox_.end() && outbox_.size() >= 4 * impl_.cfg.client_queue_frames)
+        victim = first;
       if (victim != outbox_.end()) {
         outbox_.erase(victim);
         impl_.dropped.fetch_add(1);
@@ -85,7 +90,8 @@ class StreamSession final : public Session,
     impl_.log("viewer connected from " + peer_ +
               (decimate_ > 1 ? " (every " + std::to_string(decimate_) + ". frame)" : ""));
     const std::string hello = impl_.hello_message();
-    if (!hello.empty()) deliver({std::make_shared<const std::string>(hello), 0, {}});
+    if (!hello.empty()) deliver({std::make_shared<const std::string>(hello), 0, {}, true});
+    for (const auto& [key, message] : impl_.retained) deliver(message);
     do_read();
   }
 
@@ -178,8 +184,8 @@ void start_stream_session(Server::Impl& impl, Stream stream, std::string peer, u
 }
 
 template void start_stream_session<PlainStream>(Server::Impl&, PlainStream, std::string, unsigned,
-                                                 HttpRequest);
+                                                HttpRequest);
 template void start_stream_session<TlsStream>(Server::Impl&, TlsStream, std::string, unsigned,
-                                               HttpRequest);
+                                              HttpRequest);
 
 }  // namespace armtrack::live
