@@ -22,6 +22,8 @@
 #include <vector>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
+#include "armtrack/sim/arm_description.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/scenario.hpp"
 
@@ -36,7 +38,7 @@ struct ArmJoints {
 
 struct ArmSessionParams {
   std::uint64_t seed = 1;
-  double rate_hz = 96.34;            ///< sample rate, Hz (thesis: 10.38 ms)
+  double rate_hz = kDefaultRateHz;   ///< sample rate, Hz
   int blocks = 4;                    ///< 60 s exercise blocks after the start protocol
   double block_s = 60.0;             ///< length of one exercise block, s
   double mounting_error_deg = 15.0;  ///< largest mounting error, deg (drawn in [⅓, 1]·this)
@@ -100,13 +102,25 @@ class ArmSession {
   const Vec3& sensor_position(int segment) const { return sensor_pos_[segment]; }
   /// Sensor → body orientation of IMU `segment` (0 upper arm, 1 forearm) at time t.
   Quat sensor_orientation(int segment, double t) const;
-  /// arm.json (design.md) for this session: lengths, nominal mountings, rounded sensor
-  /// positions ("sensor_position_m", to the centimetre as a clinician would measure), zero
-  /// temperature coefficients (the error model's writer fills them), hook transfer.
-  std::string arm_json() const;
+  /// What arm.json records of this session: lengths, nominal mountings, sensor positions rounded
+  /// to the centimetre (as a clinician would measure them), zero temperature coefficients (the
+  /// scenario fills in its error profile's), hook transfer.
+  ArmDescription description() const;
 
   static constexpr int kUpperArm = 0;
   static constexpr int kForearm = 1;
+
+  // Extending a session from outside, e.g. a closed-loop simulated patient that plans its next
+  // movement when it sees what happened (simulate/training_patient.hpp): keys are appended in time
+  // order, so the truth up to the last key before an append never changes.
+  /// Time and joints of the last keyframe (the arm holds them from there on).
+  double last_key_time() const { return keys_.back().t; }
+  const ArmJoints& last_key() const { return keys_.back().j; }
+  /// Appends a keyframe (minimum-jerk from the last one); the duration becomes `t`. Throws
+  /// std::invalid_argument if t is before the last key or a joint value is not finite.
+  void append_key(double t, const ArmJoints& joints);
+  /// Appends a block (its [t0, t1) for reports; blocks do not move the arm).
+  void append_block(ArmBlock block) { blocks_.push_back(std::move(block)); }
 
  private:
   struct Key {
@@ -136,6 +150,11 @@ struct ArmSessionScenario {
 };
 ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
                                              const ScenarioOptions& options);
+/// The MotionScenario setup of an existing session (built with params.seed = options.seed and
+/// params.rate_hz = options.profile.sample_rate_hz), as make_arm_session_scenario makes it: for a
+/// caller that adds to it (arm.json keys, extra files) before `MotionScenario(setup, options)`.
+MotionScenarioSetup arm_session_setup(std::shared_ptr<const ArmSession> session,
+                                      const ScenarioOptions& options);
 
 /// The arm's columns of the truth CSV (after the registry's per-IMU and cable columns): elbow
 /// and hook-tip positions, segment → body quaternions (`upper_arm_segment.qw`…; the registry's
