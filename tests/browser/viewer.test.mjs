@@ -2,7 +2,7 @@
 // the arm moves, the rendered arm (three.js scene graph) matches the pose stream on the wire,
 // a screenshot is saved; requests without the token and WebSockets from a foreign origin are
 // refused.
-import { armtrackExe, artifact, check, launchBrowser, runTest, startProcess, stopProcess } from './lib/browser.mjs';
+import { armtrackExe, artifact, check, launchBrowser, rawStatus, runTest, startProcess, stopProcess } from './lib/browser.mjs';
 import { mkdtempSync, rmSync } from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
@@ -10,16 +10,6 @@ import path from 'node:path';
 
 const TOKEN = 'browser-test-token-0123456789abcdef';
 
-/// Raw HTTP exchange (so that Upgrade/Origin headers can be set); resolves with the status code.
-function rawStatus(port, request) {
-  return new Promise((resolve, reject) => {
-    const s = net.connect(port, '127.0.0.1', () => s.write(request));
-    let data = '';
-    s.on('data', (d) => { data += d; if (data.includes('\r\n')) { s.destroy(); resolve(Number(data.split(' ')[1])); } });
-    s.on('error', reject);
-    setTimeout(() => { s.destroy(); reject(new Error('no answer')); }, 5000);
-  });
-}
 
 function freePort() {
   return new Promise((resolve) => {

@@ -1,7 +1,8 @@
-// `armtrack demo`: the README's main job. The emulated sensor board plays a rehabilitation
-// session (the `rehab-session` scenario: still N-pose, elbow and shoulder cycles, then reaching,
-// hand-to-mouth and pronation exercises) on a pseudo-terminal; the real serial path acquires it,
-// the arm tracker follows it, and the live server shows it in the browser viewer. Prints the
+// `armtrack demo`: the README's main job. The emulated sensor board plays a training session (the
+// `training-session` scenario: the start protocol, then a simulated patient doing the default
+// exercise plan, with a few deliberate failures) on a pseudo-terminal; the real serial path
+// acquires it, the arm tracker follows it, the exercise engine scores it with the scenario's plan
+// and seed, and the live server shows it in the browser viewer's training scene. Prints the
 // viewer and WebSocket URLs; --open starts a browser. Ctrl-C stops cleanly. The same session
 // machinery as `armtrack serve --emulate` (app/live_options.hpp, live/live_session.hpp).
 #include "armtrack/app/command.hpp"
@@ -12,10 +13,11 @@ namespace armtrack::app {
 namespace {
 
 const Registration reg{
-    "demo", "Emulated board playing a rehabilitation session → live arm in the browser viewer",
+    "demo", "Emulated board playing a training session → live arm and exercises in the browser",
     [](CLI::App& sub) {
       auto o = std::make_shared<LiveOptions>();
       o->any_port_if_busy = true;
+      o->scenario = "training-session";  // the simulated patient doing the default plan
       sub.add_option("--scenario", o->scenario, "Scenario the emulated board plays")
           ->capture_default_str();
       sub.add_option("--seed", o->seed,

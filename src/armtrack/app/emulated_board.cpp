@@ -76,6 +76,16 @@ double EmulatedBoard::default_rate_hz() const {
   return source_->scenario().rate_hz();
 }
 
+std::string EmulatedBoard::training_plan_json() const {
+  for (const auto& [name, content] : source_->scenario().extra_files())
+    if (name == "plan.json") return content;
+  return {};
+}
+
+std::uint64_t EmulatedBoard::training_seed() const {
+  return training_plan_json().empty() ? 0 : seed_;
+}
+
 std::string EmulatedBoard::open(const live::BoardLinkSettings& settings) {
   close();
   if (played_) source_ = std::make_unique<LoopingScenarioSource>(scenario_, seed_);

@@ -29,6 +29,10 @@ class EmulatedBoard final : public live::BoardLink {
   /// The scenario's arm.json; UsageError when the scenario is not an arm session.
   arm::ArmConfig default_arm_config() const override;
   double default_rate_hz() const override;
+  /// The scenario's plan.json (training-session), else "".
+  std::string training_plan_json() const override;
+  /// The seed of the scenario's first round (training-session), else 0.
+  std::uint64_t training_seed() const override;
   /// Starts the board (not streaming: the acquisition configures and starts it) on a new pty.
   std::string open(const live::BoardLinkSettings& settings) override;
   void close() override;

@@ -147,7 +147,7 @@ inline void finish_live_options(LiveOptions& o) {
     throw UsageError("--plan and --no-training exclude each other");
   s.training = !o.no_training;
   if (!o.plan.empty()) s.plan = train::read_plan(o.plan);
-  s.training_seed = o.seed;
+  s.training_seed = o.seed;  // an emulated training session's own seed is the same
   if (!o.osc.empty()) {
     live::OscSettings osc;
     std::tie(osc.host, osc.port) = parse_host_port(o.osc, "--osc", 39539);

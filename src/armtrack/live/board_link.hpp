@@ -30,6 +30,11 @@ class BoardLink {
   virtual arm::ArmConfig default_arm_config() const = 0;
   /// Sample rate when the session sets none, Hz; 0 → arm.json's rate_hz.
   virtual double default_rate_hz() const { return 0.0; }
+  /// The training plan (JSON) the board's patient performs, "" for none (a real patient): an
+  /// emulated training session follows the plan and targets of the engine it was made with.
+  virtual std::string training_plan_json() const { return {}; }
+  /// The seed of the targets' placement the board's patient expects (0: none).
+  virtual std::uint64_t training_seed() const { return 0; }
   /// Makes the device ready and returns the serial device the acquisition opens.
   virtual std::string open(const BoardLinkSettings& settings) = 0;
   /// Ends what open() started (after the acquisition stopped); no-op when not open.

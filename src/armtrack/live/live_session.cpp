@@ -89,8 +89,16 @@ void LiveSession::start() {
   if (settings_.training) {
     const train::WorkspaceMode mode = workspace_mode_for(ps.segments);
     training_mode = std::string(train::workspace_mode_name(mode));
+    train::TrainingPlan plan = train::default_plan();
+    if (settings_.plan) {
+      plan = *settings_.plan;
+    } else if (const std::string json = board_.training_plan_json(); !json.empty()) {
+      plan = train::parse_plan(json, board_.name() + " plan.json");
+    }
+    std::uint64_t seed = board_.training_seed() ? board_.training_seed() : 1;
+    if (settings_.training_seed) seed = *settings_.training_seed;
     training_ = std::make_unique<LiveTraining>(
-        settings_.plan, train::workspace_from_config(arm_config, mode), settings_.training_seed,
+        plan, train::workspace_from_config(arm_config, mode), seed,
         [this](std::string message, std::string key) {
           if (Server* s = publish_to_.load())
             s->publish_event(std::make_shared<const std::string>(std::move(message)),

@@ -29,10 +29,11 @@ struct LiveSessionSettings {
   ServerConfig server;
   /// Run the exercise engine on the poses (false: tracking only, `--no-training`).
   bool training = true;
-  /// The plan of the first training session (`--plan`; later ones: PUT /api/plan).
-  train::TrainingPlan plan = train::default_plan();
-  /// Seed of the targets' placement (train::TrainingEngine).
-  std::uint64_t training_seed = 1;
+  /// The plan of the first training session (`--plan`; later ones: PUT /api/plan); unset: the
+  /// board's (an emulated training session's plan.json), else train::default_plan().
+  std::optional<train::TrainingPlan> plan;
+  /// Seed of the targets' placement (train::TrainingEngine); unset: the board's, else 1.
+  std::optional<std::uint64_t> training_seed;
   std::optional<OscSettings> osc;
   std::optional<MqttSettings> mqtt;
 };

@@ -3,6 +3,7 @@
 import { chromium } from 'playwright-core';
 import { spawn } from 'node:child_process';
 import { mkdirSync } from 'node:fs';
+import net from 'node:net';
 import path from 'node:path';
 
 export const armtrackExe = process.env.ARMTRACK_EXE || 'build/bin/armtrack';
@@ -67,4 +68,16 @@ export async function runTest(name, body) {
     console.error(`FAIL ${name}: ${e.stack || e}`);
     process.exitCode = 1;
   }
+}
+
+/// Raw HTTP exchange on 127.0.0.1 (so that Upgrade/Origin headers can be set); resolves with the
+/// status code.
+export function rawStatus(port, request) {
+  return new Promise((resolve, reject) => {
+    const s = net.connect(port, '127.0.0.1', () => s.write(request));
+    let data = '';
+    s.on('data', (d) => { data += d; if (data.includes('\r\n')) { s.destroy(); resolve(Number(data.split(' ')[1])); } });
+    s.on('error', reject);
+    setTimeout(() => { s.destroy(); reject(new Error('no answer')); }, 5000);
+  });
 }
