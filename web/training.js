@@ -362,9 +362,9 @@ export function createTraining({ api, remote }) {
       case 'open_to_width': return p === 'hold' ? 'Hold it steady…' : `Open your hook to ${g.aperture_mm} mm (the green band)`;
       case 'grasp_and_place':
         return p === 'grasp' ? 'Close your hook on the cup'
-             : p === 'transport' ? 'Carry the cup to the green circle — keep the hook closed'
+             : p === 'transport' ? 'Carry the cup to the green circle'
              : p === 'release' ? 'Open your hook to put the cup down'
-             : `Open your hook wider than the cup and reach for it`;
+             : 'Open your hook and reach for the cup';
       case 'blocks': return `Move the blocks over the wall, one at a time (${st.score} of ${g.goal_blocks})`;
       case 'range_of_motion': return MOVEMENT_WORDS[g.movement] || 'Move as far as you can';
       default: return '';
