@@ -37,6 +37,7 @@ armtrack_test(arm unit armtrack::arm armtrack::io armtrack::sim)
 armtrack_test(live unit armtrack::live)
 armtrack_test(train unit armtrack::train)
 armtrack_test(simulate unit armtrack::simulate)
+armtrack_test(offline unit armtrack::offline)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
 armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline)
 foreach(_t test_integration)

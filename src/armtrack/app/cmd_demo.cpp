@@ -1,10 +1,5 @@
-// `armtrack demo`: the README's main job. The emulated sensor board plays a training session (the
-// `training-session` scenario: the start protocol, then a simulated patient doing the default
-// exercise plan, with a few deliberate failures) on a pseudo-terminal; the real serial path
-// acquires it, the arm tracker follows it, the exercise engine scores it with the scenario's plan
-// and seed, and the live server shows it in the browser viewer's training scene. Prints the
-// viewer and WebSocket URLs; --open starts a browser. Ctrl-C stops cleanly. The same session
-// machinery as `armtrack serve --emulate` (app/live_options.hpp, live/live_session.hpp).
+// `armtrack demo`: the emulated board plays the `training-session` scenario (a simulated patient
+// doing the default plan) on a pty; tracked, scored and shown in the viewer. See docs/streaming.md.
 #include "armtrack/app/command.hpp"
 #include "armtrack/app/emulated_board.hpp"
 #include "armtrack/app/live_options.hpp"
