@@ -90,7 +90,7 @@ const M = {
   block: new THREE.MeshLambertMaterial({ color: 0x3498db }),
   blockHeld: new THREE.MeshLambertMaterial({ color: 0x5dade2, emissive: 0x0a2a40 }),
   placed: new THREE.MeshLambertMaterial({ color: 0x27ae60 }),
-  partition: new THREE.MeshLambertMaterial({ color: 0xd5b895 }),
+  partition: new THREE.MeshLambertMaterial({ color: 0xf2f2f2, emissive: 0x222222 }),  // stands out from the table
   spot: new THREE.MeshBasicMaterial({ color: 0x1f3a52, transparent: true, opacity: 0.6, depthWrite: false }),
   shadow: new THREE.MeshBasicMaterial({ color: 0x000000, transparent: true, opacity: 0.25, depthWrite: false }),
 };
@@ -135,9 +135,8 @@ function buildGeometry(g, key) {
     group.add(z);
     built.zone = z;
   }
-  if (g.blocks) {
-    const b = g.blocks;
-    const p = b.partition;
+  if (g.partition) {
+    const p = g.partition;
     const wall = new THREE.Mesh(new THREE.BoxGeometry(p.thickness_m, TABLE_DROP + p.height_m, p.length_m), M.partition);
     const foot = p.position;
     wall.position.copy(toThree([foot[0], foot[1], tableTop + (TABLE_DROP + p.height_m) / 2]));
@@ -145,13 +144,13 @@ function buildGeometry(g, key) {
     const dir = toThree(p.direction).setY(0).normalize();
     wall.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), dir);
     group.add(wall);
-    for (const s of b.supply) {
+    for (const s of g.supply) {
       const spot = disc(g.width_mm / 1000 * 0.9, M.spot);
       spot.position.copy(toThree([s[0], s[1], tableTop + 0.002]));
       group.add(spot);
     }
     const dest = disc(0.06, M.zone);
-    dest.position.copy(toThree([b.compartments.destination[0], b.compartments.destination[1], tableTop + 0.002]));
+    dest.position.copy(toThree([g.compartments.destination[0], g.compartments.destination[1], tableTop + 0.002]));
     group.add(dest);
   }
 }
