@@ -1,13 +1,15 @@
-// A whole live session (`armtrack serve`, `armtrack demo`): board link, pipeline, server, sinks.
-// See docs/streaming.md, 'Code'.
+// A whole live session (`armtrack serve`, `armtrack demo`): board link, pipeline, exercise engine,
+// server, sinks. See docs/streaming.md, 'Code'.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "armtrack/live/board_link.hpp"
+#include "armtrack/live/live_training.hpp"
 #include "armtrack/live/mqtt_sink.hpp"
 #include "armtrack/live/osc_sink.hpp"
 #include "armtrack/live/pipeline.hpp"
@@ -23,6 +25,13 @@ struct LiveSessionSettings {
   /// Folder of the session recordings (<UTC time>-<session id>.atlog).
   std::filesystem::path record_dir;
   ServerConfig server;
+  /// Run the exercise engine on the poses (false: tracking only, `--no-training`).
+  bool training = true;
+  /// The plan of the first training session (`--plan`; later ones: PUT /api/plan); unset: the
+  /// board's (an emulated training session's plan.json), else train::default_plan().
+  std::optional<train::TrainingPlan> plan;
+  /// Seed of the targets' placement (train::TrainingEngine); unset: the board's, else 1.
+  std::optional<std::uint64_t> training_seed;
   std::optional<OscSettings> osc;
   std::optional<MqttSettings> mqtt;
 };
@@ -53,6 +62,8 @@ class LiveSession {
 
   Server* server() { return server_.get(); }
   Pipeline* pipeline() { return pipeline_.get(); }
+  /// The exercise engine (nullptr without training; valid after start()).
+  LiveTraining* training() { return training_.get(); }
 
  private:
   LiveSessionSettings settings_;
@@ -62,6 +73,10 @@ class LiveSession {
   std::string session_id_;
   std::filesystem::path recording_;
   int imu_count_ = 2;
+  // The training outlives the server, whose API handler uses it.
+  std::unique_ptr<LiveTraining> training_;
+  std::atomic<Server*> publish_to_{nullptr};          // where training messages go once serving
+  std::atomic<Pipeline*> running_pipeline_{nullptr};  // for the API's recalibrate
   std::unique_ptr<Server> server_;
   std::unique_ptr<FrameSink> ws_sink_;
   std::unique_ptr<OscSink> osc_;
