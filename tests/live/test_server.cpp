@@ -292,10 +292,16 @@ TEST_F(ServerTest, EventsAreNotDecimatedAndRetainedOnesGreetNewViewers) {
   s.publish(std::make_shared<const std::string>("pose 1"), 1);  // decimated away
   s.publish_event(std::make_shared<const std::string>("geometry 1"), "geometry");
   s.publish_event(std::make_shared<const std::string>("geometry 2"), "geometry");
-  EXPECT_EQ(c.read(2000ms).value_or(""), "pose 0");
-  EXPECT_EQ(c.read(2000ms).value_or(""), "event a");
-  EXPECT_EQ(c.read(2000ms).value_or(""), "geometry 1");
-  EXPECT_EQ(c.read(2000ms).value_or(""), "geometry 2");
+  // With a queue of 4, "pose 0" may be dropped when the hello is still on the wire (the viewer
+  // lags by one message); the events never are, and "pose 1" never comes (decimated).
+  std::vector<std::string> got;
+  while (got.size() < 4) {
+    const auto m = c.read(got.size() < 3 ? 2000ms : 300ms);
+    if (!m) break;
+    got.push_back(*m);
+  }
+  if (!got.empty() && got.front() == "pose 0") got.erase(got.begin());
+  EXPECT_EQ(got, (std::vector<std::string>{"event a", "geometry 1", "geometry 2"}));
   WsClient late(ws_options(s));
   EXPECT_EQ(late.read(2000ms).value_or(""), "hello");
   EXPECT_EQ(late.read(2000ms).value_or(""), "geometry 2");  // the latest of its key only
