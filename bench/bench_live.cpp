@@ -12,7 +12,11 @@
 //   isolation: frames each reading viewer got (must be every one, consecutive), recording
 //            complete (raw log replayed = frames produced), with the stalled viewer connected.
 //
-// Usage: bench_live [seconds per phase, default 20]
+// The exercise engine runs on every pose (as in `serve`/`demo`); with `training-session` the
+// simulated patient performs the plan, so trials start and end during the phases.
+//
+// Usage: bench_live [seconds per phase, default 20] [scenario, default training-session]
+//                   [--no-training: the engine off, for the comparison in one run]
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -33,6 +37,7 @@
 #include "armtrack/live/web_paths.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
+#include "armtrack/simulate/training_patient.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
 
 using namespace armtrack;
@@ -161,17 +166,25 @@ void print(const char* name, const Phase& p, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::printf("usage: bench_live [seconds per phase, default 20] [scenario, default "
+                "training-session] [--no-training]\n");
+    return 0;
+  }
   const double seconds = argc > 1 ? std::stod(argv[1]) : 20.0;
+  const std::string scenario = argc > 2 ? argv[2] : "training-session";
+  simulate::register_training_scenarios();
   const auto dir =
       std::filesystem::temp_directory_path() / ("bench-live-" + std::to_string(::getpid()));
   live::LiveSessionSettings s;
   s.rate_hz = 100.0;
+  s.training = !(argc > 3 && std::string(argv[3]) == "--no-training");
   s.record_dir = dir;
   s.server.port = 0;
   s.server.token = kToken;
   s.server.web_root = live::default_web_root();
   s.server.node_modules = live::default_node_modules();
-  app::EmulatedBoard board("rehab-session", 1);
+  app::EmulatedBoard board(scenario, 1);
   live::LiveSession session(s, board);
   session.start();
   // Steady state: the arm tracker replays the buffered start protocol once when calibration
@@ -181,8 +194,10 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(20ms);
   }
   const auto cal = session.server()->stats(true);
-  std::printf("bench_live: 2 IMUs at 100 Hz (emulated board on %s), %.0f s per phase\n",
-              session.device_path().c_str(), seconds);
+  std::printf("bench_live: %s, 2 IMUs at 100 Hz (emulated board on %s), %.0f s per phase, "
+              "exercise engine %s\n",
+              scenario.c_str(), session.device_path().c_str(), seconds,
+              session.training() ? "on" : "off");
   std::printf("start protocol (%.0f s, no viewers, includes the tracker's calibration replay): "
               "frames %llu\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_cal).count(),
@@ -193,12 +208,17 @@ int main(int argc, char** argv) {
   const Phase b = run_phase(session, 20, true, seconds);
   print("20 viewers + 1 stalled", b, seconds);
   const auto produced = session.pipeline()->stats().frames;
+  if (session.training()) {
+    const auto trials = session.training()->trials_json();
+    std::printf("exercise engine: %zu trials ended during the run\n",
+                trials.contains("trials") ? trials["trials"].size() : std::size_t{0});
+  }
   session.stop();
   // The recording has every frame: replay it offline.
   sim::ScenarioOptions so;
   std::uint64_t replayed = 0;
   arm::ArmConfig config =
-      simulate::arm_config_of(*sim::make_scenario("rehab-session", so)->arm_description());
+      simulate::arm_config_of(*sim::make_scenario(scenario, so)->arm_description());
   config.rate_hz = 100.0;
   live::replay_raw_log(session.recording(), config, [&](const live::LiveFrame&) { ++replayed; });
   std::printf("recording: %llu frames replayed, %llu produced live%s\n",
