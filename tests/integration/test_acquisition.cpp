@@ -316,3 +316,26 @@ TEST(Acquisition, KilledRecordingKeepsItsLog) {
   // ≈ 2.5 s minus negotiation (~0.8 s) at 96 Hz; everything received was on disk.
   EXPECT_GT(armtrack::io::read_csv(dir / "c.csv").rows(), 100u) << conv.output;
 }
+
+TEST(Acquisition, DiskFullStopsTheRecordingWithOneErrorAndKeepsWhatWasWritten) {
+  TempDir dir;
+  Emulator emu("");
+  // The file-size limit (32 KiB) stands for a full disk: no privileges needed.
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = run_command("bash -c \"ulimit -f 32; exec '" + armtrack_exe().string() +
+                             "' record --port " + emu.path() +
+                             " --duration 60 --reconnects 3 --output '" + (dir / "s").string() +
+                             "'\"");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30)) << r.output;
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("write failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("recording stopped"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("reconnecting"), std::string::npos) << "a full disk is no link loss\n"
+                                                              << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "s.csv"));
+  const auto conv = run_armtrack("convert --input '" + (dir / "s.atlog").string() + "' --output '" +
+                                 (dir / "c").string() + "'");
+  EXPECT_EQ(conv.exit_code, 0) << conv.output;
+  EXPECT_EQ(conv.output.find("truncated"), std::string::npos) << conv.output;
+  EXPECT_GT(armtrack::io::read_csv(dir / "c.csv").rows(), 50u) << conv.output;
+}

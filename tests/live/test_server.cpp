@@ -1,12 +1,18 @@
 // live::Server: static files, the token and Origin checks, hostile requests, the stream with
 // per-client decimation, and a client that stops reading.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <fstream>
 #include <thread>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/live/security.hpp"
 #include "armtrack/live/server.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "testing.hpp"
@@ -17,6 +23,29 @@ namespace {
 using namespace std::chrono_literals;
 
 constexpr const char* kToken = "0123456789abcdef0123456789abcdef";
+
+/// A TCP connection from `source` (any 127.x.y.z: all of 127/8 is loopback) that sends nothing.
+int idle_connection(const char* source, std::uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in src{};
+  src.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &src.sin_addr);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof src) != 0) return -1;
+  sockaddr_in dst{};
+  dst.sin_family = AF_INET;
+  dst.sin_port = htons(port);
+  ::inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&dst), sizeof dst) != 0) return -1;
+  return fd;
+}
+
+/// True when the server has closed `fd` (end of stream or reset) within `timeout`.
+bool closed_by_server(int fd, std::chrono::milliseconds timeout) {
+  pollfd p{fd, POLLIN, 0};
+  if (::poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return false;
+  char c;
+  return ::read(fd, &c, 1) <= 0;
+}
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -32,6 +61,7 @@ class ServerTest : public ::testing::Test {
     c.node_modules = testing::source_dir() / "node_modules";
     c.token = kToken;
     c.request_timeout = 400ms;
+    c.auth_timeout = 400ms;
     c.log = [this](const std::string& line) {
       std::lock_guard lock(log_mutex_);
       log_ += line + "\n";
@@ -332,6 +362,188 @@ TEST_F(ServerTest, ServesWssWithAGivenCertificate) {
   c.close();
   cfg.tls_key = dir_.path() / "missing.pem";
   EXPECT_THROW(Server bad(cfg), InputError);
+}
+
+// Slowloris before the token: one address may hold only a few connections that have not
+// shown it, and only for auth_timeout; a viewer from another address is unaffected.
+TEST_F(ServerTest, IdleConnectionsWithoutTokenAreLimitedPerAddressAndTimedOut) {
+  ServerConfig cfg = config();
+  cfg.max_pending_per_address = 4;
+  cfg.auth_timeout = 2000ms;
+  Server s(cfg);
+  std::vector<int> idle;
+  for (int i = 0; i < 10; ++i) idle.push_back(idle_connection("127.0.0.2", s.port()));
+  int refused = 0;
+  for (int fd : idle) refused += closed_by_server(fd, 200ms) ? 1 : 0;
+  EXPECT_EQ(refused, 6);
+  EXPECT_EQ(s.stats().connections_refused, 6u);
+  WsClient viewer(ws_options(s));  // from 127.0.0.1
+  while (s.stats().clients < 1) std::this_thread::sleep_for(5ms);
+  int timed_out = 0;
+  for (int fd : idle) timed_out += closed_by_server(fd, 2500ms) ? 1 : 0;
+  EXPECT_EQ(timed_out, 10) << "the 4 admitted idle ones are closed after auth_timeout";
+  EXPECT_NE(log().find("no complete request within 2000 ms"), std::string::npos) << log();
+  for (int fd : idle) ::close(fd);
+  s.publish(std::make_shared<const std::string>("after"), 0);
+  EXPECT_EQ(viewer.read(2000ms).value_or(""), "after");
+}
+
+// Idle connections from many addresses: the oldest unauthenticated one makes room, so a
+// legitimate viewer always gets in.
+TEST_F(ServerTest, ManyAddressesCannotLockViewersOut) {
+  ServerConfig cfg = config();
+  cfg.max_pending = 8;
+  cfg.auth_timeout = 10s;
+  Server s(cfg);
+  std::vector<int> idle;
+  for (int i = 0; i < 40; ++i) {
+    const std::string src = "127.0.1." + std::to_string(i + 1);
+    idle.push_back(idle_connection(src.c_str(), s.port()));
+  }
+  std::this_thread::sleep_for(100ms);
+  s.set_hello("hello");
+  WsClient viewer(ws_options(s));
+  EXPECT_EQ(viewer.read(2000ms).value_or(""), "hello");
+  EXPECT_GE(s.stats().pending_evicted, 32u);
+  for (int fd : idle) ::close(fd);
+}
+
+TEST_F(ServerTest, TwoHundredViewersAtOnceAreAllAdmitted) {
+  ServerConfig cfg = config();
+  EXPECT_GE(cfg.max_viewers, 200u);
+  Server s(cfg);
+  s.set_hello("hello");
+  std::vector<std::unique_ptr<WsClient>> viewers;
+  for (int i = 0; i < 200; ++i) viewers.push_back(std::make_unique<WsClient>(ws_options(s)));
+  for (auto& v : viewers) ASSERT_EQ(v->read(3000ms).value_or(""), "hello");
+  while (s.stats().clients < 200) std::this_thread::sleep_for(5ms);
+  for (int i = 0; i < 5; ++i) s.publish(std::make_shared<const std::string>(std::to_string(i)), i);
+  for (auto& v : viewers) {
+    for (int i = 0; i < 5; ++i) ASSERT_EQ(v->read(3000ms).value_or("timeout"), std::to_string(i));
+  }
+}
+
+TEST_F(ServerTest, ViewersOverTheCapGet503) {
+  ServerConfig cfg = config();
+  cfg.max_viewers = 3;
+  Server s(cfg);
+  std::vector<std::unique_ptr<WsClient>> viewers;
+  for (int i = 0; i < 3; ++i) viewers.push_back(std::make_unique<WsClient>(ws_options(s)));
+  try {
+    WsClient fourth(ws_options(s));
+    FAIL() << "a fourth viewer was admitted";
+  } catch (const HandshakeRefused& e) {
+    EXPECT_EQ(e.status, 503) << e.what();
+  }
+  viewers.pop_back();
+  std::this_thread::sleep_for(100ms);
+  WsClient again(ws_options(s));  // room again
+}
+
+TEST_F(ServerTest, DecimateOutsideOneToThousandIsRefused) {
+  Server s(config());
+  for (const char* bad : {"0", "1001", "-1", "abc", "5x", "", "99999999999"}) {
+    WsClientOptions o = ws_options(s);
+    o.target = std::string("/stream?decimate=") + bad;
+    try {
+      WsClient c(o);
+      FAIL() << "decimate=" << bad << " accepted";
+    } catch (const HandshakeRefused& e) {
+      EXPECT_EQ(e.status, 400) << bad << ": " << e.what();
+    }
+  }
+  WsClientOptions o = ws_options(s);
+  o.target = "/stream?decimate=1000";
+  WsClient ok(o);
+}
+
+// The Origin allow-list comes from the configuration: a request cannot vouch for itself with a
+// matching Host header.
+TEST_F(ServerTest, OriginAllowListIgnoresTheHostHeader) {
+  ServerConfig cfg = config();
+  cfg.allowed_origins = {"https://arm.example.org"};
+  Server s(cfg);
+  auto upgrade = [&](const std::string& host, const std::string& origin) {
+    return http_status(raw_http_exchange(
+        "127.0.0.1", s.port(),
+        "GET /stream HTTP/1.1\r\nHost: " + host +
+            "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: "
+            "dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\nOrigin: " +
+            origin + "\r\nAuthorization: Bearer " + kToken + "\r\n\r\n",
+        300ms));
+  };
+  const std::string port = std::to_string(s.port());
+  EXPECT_EQ(upgrade("evil.example", "http://evil.example"), 403);
+  EXPECT_EQ(upgrade("evil.example:" + port, "http://evil.example:" + port), 403);
+  EXPECT_EQ(upgrade("x", "null"), 403);
+  EXPECT_EQ(upgrade("x", "http://127.0.0.1:" + port), 101);
+  EXPECT_EQ(upgrade("x", "http://localhost:" + port), 101);
+  EXPECT_EQ(upgrade("x", "http://LOCALHOST:" + port), 101);
+  EXPECT_EQ(upgrade("x", "https://arm.example.org"), 101);
+  EXPECT_EQ(upgrade("x", "http://127.0.0.1:1"), 403) << "another port is another origin";
+}
+
+TEST(DefaultAllowedOrigins, LoopbackListenAddressAndDefaultPorts) {
+  const auto o = default_allowed_origins("127.0.0.1", 8080, false);
+  EXPECT_TRUE(origin_in("http://127.0.0.1:8080", o));
+  EXPECT_TRUE(origin_in("http://localhost:8080", o));
+  EXPECT_TRUE(origin_in("http://[::1]:8080", o));
+  EXPECT_FALSE(origin_in("https://127.0.0.1:8080", o));
+  EXPECT_FALSE(origin_in("http://192.168.1.5:8080", o));
+  const auto lan = default_allowed_origins("192.168.1.5", 443, true);
+  EXPECT_TRUE(origin_in("https://192.168.1.5", lan));
+  EXPECT_TRUE(origin_in("https://192.168.1.5:443", lan));
+  // A wildcard address: every interface of this machine, loopback among them.
+  EXPECT_TRUE(origin_in("http://127.0.0.1:80", default_allowed_origins("0.0.0.0", 80, false)));
+}
+
+// A URL with %0a and ESC cannot forge or colour a log line; a flood of bad requests costs a
+// bounded number of lines; a path of binary bytes in an API error is escaped (it used to abort
+// the server: invalid UTF-8 in the JSON error).
+TEST_F(ServerTest, LogLinesAreEscapedAndRateLimited) {
+  ServerConfig cfg = config();
+  cfg.log_lines_per_second = 5;
+  Server s(cfg);
+  const std::string r = get(s, std::string("/%0aarmtrack:%20forged%1b[31m%ff?token=") + kToken);
+  EXPECT_EQ(http_status(r), 404);
+  std::this_thread::sleep_for(50ms);
+  std::string l = log();
+  EXPECT_EQ(l.find('\x1b'), std::string::npos) << l;
+  EXPECT_EQ(l.find("\narmtrack: forged"), std::string::npos) << l;
+  EXPECT_NE(l.find("not found: /\\x0aarmtrack: forged\\x1b[31m\\xff"), std::string::npos) << l;
+  const std::string api = raw_http_exchange(
+      "127.0.0.1", s.port(),
+      std::string("DELETE /api/%ff%1b%0a HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer ") +
+          kToken + "\r\nConnection: close\r\n\r\n",
+      2000ms);
+  EXPECT_EQ(http_status(api), 405) << api;
+  EXPECT_NE(api.find("\\\\xff"), std::string::npos) << api;  // JSON-escaped backslash
+  for (int i = 0; i < 300; ++i) get(s, "/?token=wrong");
+  std::this_thread::sleep_for(300ms);
+  get(s, "/?token=wrong");
+  l = log();
+  const auto lines = std::count(l.begin(), l.end(), '\n');
+  EXPECT_LT(lines, 150) << "300 refusals must not cost 300 lines";
+  EXPECT_NE(l.find("log lines suppressed"), std::string::npos) << l;
+  EXPECT_GT(s.stats().log_lines_suppressed, 100u);
+  EXPECT_EQ(http_status(get(s, std::string("/?token=") + kToken)), 200);
+}
+
+TEST(Printable, EscapesControlBytesAndInvalidUtf8KeepsText) {
+  EXPECT_EQ(printable("plain /path?x=1"), "plain /path?x=1");
+  EXPECT_EQ(printable("a\nb\rc\x1b[0m\x7f"), "a\\x0ab\\x0dc\\x1b[0m\\x7f");
+  EXPECT_EQ(printable("back\\slash"), "back\\\\slash");
+  EXPECT_EQ(printable("caf\xc3\xa9 \xe2\x80\x94"), "caf\xc3\xa9 \xe2\x80\x94");  // é —
+  EXPECT_EQ(printable("\xff\xc3"), "\\xff\\xc3");
+  EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");  // U+0085 NEL, a C1 control
+  EXPECT_EQ(printable(std::string(300, 'a'), 10), "aaaaaaaaaa...(300 bytes)");
+}
+
+TEST(ParseDecimate, OnlyDecimalOneToThousand) {
+  EXPECT_EQ(parse_decimate("1").value_or(0), 1u);
+  EXPECT_EQ(parse_decimate("1000").value_or(0), 1000u);
+  for (const char* bad : {"0", "1001", "-3", "+3", " 3", "3 ", "0x10", "", "1e2"})
+    EXPECT_FALSE(parse_decimate(bad)) << bad;
 }
 
 }  // namespace

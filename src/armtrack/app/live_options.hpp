@@ -83,11 +83,18 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
   sub.add_option("--token", o->token,
                  "Access token (at least 16 characters); default: a random one, printed at start");
   sub.add_option("--allow-origin", s.server.allowed_origins,
-                 "Also accept WebSocket connections from pages of this origin "
-                 "(scheme://host[:port], e.g. a therapist's viewer); repeatable");
+                 "Also accept WebSocket connections and changes from pages of this origin "
+                 "(scheme://host[:port], e.g. the public name of this server or a therapist's "
+                 "viewer); repeatable. Always allowed: the loopback names and the --listen "
+                 "address with --http-port (docs/streaming.md)");
   sub.add_option("--client-queue", s.server.client_queue_frames,
                  "Frames a viewer may fall behind before its oldest are dropped (per viewer; "
                  "raise it for a jittery remote link)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+  sub.add_option("--max-viewers", s.server.max_viewers,
+                 "Most simultaneous viewers (more get 503); the default is what this server "
+                 "sustained at the device rate in bench/README.md")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
   sub.add_option("--tls-cert", s.server.tls_cert, "PEM certificate chain: serve HTTPS/WSS only");
@@ -227,6 +234,7 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   const auto t0 = std::chrono::steady_clock::now();
   auto last_status = t0;
   int rc = 0;
+  bool told_recording_error = false;
   while (!interrupted()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const auto now = std::chrono::steady_clock::now();
@@ -236,6 +244,13 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
       rc = 1;
       break;
     }
+    if (!told_recording_error) {
+      if (const std::string err = session.recording_error(); !err.empty()) {
+        told_recording_error = true;
+        std::fprintf(stderr, "armtrack %s: NOT RECORDING: %s; tracking and streaming go on\n",
+                     command, err.c_str());
+      }
+    }
     if (now - last_status >= std::chrono::seconds(5)) {
       last_status = now;
       std::fprintf(stderr, "armtrack %s: %s\n", command, session.status_line().c_str());
@@ -243,8 +258,13 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   }
   std::fprintf(stderr, "armtrack %s: stopping\n", command);
   session.stop();
-  std::fprintf(stderr, "armtrack %s: %s; recording %s\n", command, session.status_line().c_str(),
-               session.recording().string().c_str());
+  if (const std::string err = session.recording_error(); !err.empty()) {
+    std::fprintf(stderr, "armtrack %s: %s; NOT RECORDED: %s\n", command,
+                 session.status_line().c_str(), err.c_str());
+  } else {
+    std::fprintf(stderr, "armtrack %s: %s; recording %s\n", command,
+                 session.status_line().c_str(), session.recording().string().c_str());
+  }
   return rc;
 }
 

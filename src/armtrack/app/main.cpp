@@ -1,6 +1,5 @@
 // armtrack — prosthetic arm tracking for VR rehabilitation. Entry point of the command line.
 #include <algorithm>
-#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -10,6 +9,7 @@
 #include "armtrack/app/command.hpp"
 #include "armtrack/app/git_revision.hpp"  // generated in the build tree (app/CMakeLists.txt)
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/interrupt.hpp"
 
 namespace armtrack::app {
 
@@ -18,20 +18,15 @@ std::vector<CommandSpec>& command_registry() {
   return registry;
 }
 
-namespace {
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_signal(int) { g_interrupted.store(true); }
-}  // namespace
-
-bool interrupted() { return g_interrupted.load(); }
+bool interrupted() { return interrupt_requested(); }
 
 }  // namespace armtrack::app
 
 int main(int argc, char** argv) {
   using namespace armtrack;
-  std::signal(SIGINT, app::on_signal);
-  std::signal(SIGTERM, app::on_signal);
+  install_interrupt_handlers();
   std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);  // past a file-size limit write() fails (EFBIG): one error
 
   CLI::App cli{"armtrack — tracks a prosthetic arm (IMU + hook-cable sensor) for VR rehabilitation"};
   cli.set_version_flag("--version", std::string("armtrack ") + ARMTRACK_VERSION + " (git " +
@@ -65,6 +60,9 @@ int main(int argc, char** argv) {
     if (!sub->parsed()) continue;
     try {
       return action();
+    } catch (const Interrupted& e) {
+      std::cerr << "armtrack " << sub->get_name() << ": " << e.what() << "\n";
+      return 130;
     } catch (const UsageError& e) {
       std::cerr << "armtrack " << sub->get_name() << ": " << e.what() << "\n";
       return 2;

@@ -1,19 +1,13 @@
 #include "armtrack/core/text_file.hpp"
 
 #include <ctime>
-#include <fstream>
-#include <sstream>
 
-#include "armtrack/core/error.hpp"
+#include "armtrack/core/input_file.hpp"
 
 namespace armtrack {
 
 std::string read_text_file(const std::filesystem::path& path, const std::string& error_suffix) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": " + error_suffix);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return read_input_text(path, kMaxTextInputBytes, error_suffix);
 }
 
 std::string utc_now(const char* format) {

@@ -6,7 +6,8 @@
 
 namespace armtrack {
 
-/// Contents of `path`; throws InputError "PATH: <error_suffix>" when it cannot be opened.
+/// Contents of `path` (at most kMaxTextInputBytes, core/input_file.hpp); throws InputError
+/// "PATH: <error_suffix>" when it cannot be opened.
 std::string read_text_file(const std::filesystem::path& path,
                            const std::string& error_suffix = "cannot open");
 

@@ -193,8 +193,7 @@ void Acquisition::run() {
       start_stream(talk, device);
       announce_stream(device, rn41, ever_streamed);
       ever_streamed = true;
-      failures = 0;
-      read_stream();
+      read_stream(failures);
       break;  // stop requested
     } catch (const std::exception& e) {
       // LinkError, or InputError from the port (unplugged, hang-up, cannot reopen).
@@ -291,7 +290,7 @@ void Acquisition::announce_stream(const protocol::DeviceConfig& device, bool rn4
                 rate_text(device.rate_hz()) + " Hz" + (rn41 ? " via RN-41" : ""));
 }
 
-void Acquisition::read_stream() {
+void Acquisition::read_stream(int& failures) {
   Session& s = *session_;
   std::uint8_t buf[4096];
   auto now = Clock::now();
@@ -306,6 +305,7 @@ void Acquisition::read_stream() {
       if (deliver(chunk, now)) {
         last_good = now;
         bytes_since_good = 0;
+        failures = 0;  // the link works again: the reconnect budget is whole
       }
     }
     if (stop_requested_) return;

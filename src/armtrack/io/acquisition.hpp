@@ -112,8 +112,9 @@ class Acquisition {
   void start_stream(Talker& talk, const protocol::DeviceConfig& device);
   /// The stream is up: statistics and the kStreaming event.
   void announce_stream(const protocol::DeviceConfig& device, bool rn41, bool reconnected);
-  /// The read loop: returns when stop is requested, throws when the link is lost.
-  void read_stream();
+  /// The read loop: returns when stop is requested, throws when the link is lost; the first
+  /// good frame resets `failures` (a stream that starts but never delivers counts as failed).
+  void read_stream(int& failures);
   /// One chunk to the raw callback, the decoder and the sample callback, then the statistics;
   /// true if it held a good frame.
   bool deliver(std::span<const std::uint8_t> chunk, Clock::time_point now);

@@ -130,6 +130,9 @@ void check_finite(const std::vector<Vec3>& v, const std::string& path_str, const
 }  // namespace
 
 bool is_hdf5(const std::filesystem::path& path) {
+  // HDF5 needs a seekable file; a FIFO or device must not lose its first bytes to this check.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
   std::ifstream in(path, std::ios::binary);
   char sig[8] = {};
   in.read(sig, 8);

@@ -2,7 +2,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 
 #include "armtrack/core/error.hpp"
 
@@ -40,60 +39,85 @@ std::vector<double> CsvTable::column(const std::string& name) const {
   return out;
 }
 
-CsvTable read_csv(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open file");
-  CsvTable t;
-  t.source = path;
-  std::string line;
-  std::size_t lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    std::string_view sv = trim(line);
+CsvReader::CsvReader(const std::filesystem::path& path)
+    : path_(path), in_(std::make_unique<InputFile>(path, kMaxTableInputBytes)) {
+  while (in_->getline(text_)) {
+    const std::string_view sv = trim(text_);
     if (sv.empty() || sv.front() == '#') continue;
-    if (t.columns.empty()) {
-      std::size_t start = 0;
-      while (true) {
-        const std::size_t comma = sv.find(',', start);
-        const std::string_view cell = trim(sv.substr(start, comma - start));
-        if (cell.empty()) throw InputError(where(path, lineno) + "empty column name in header");
-        t.columns.emplace_back(cell);
-        if (comma == std::string_view::npos) break;
-        start = comma + 1;
-      }
-      continue;
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = sv.find(',', start);
+      const std::string_view cell = trim(sv.substr(start, comma - start));
+      if (cell.empty())
+        throw InputError(where(path, in_->line_number()) + "empty column name in header");
+      columns_.emplace_back(cell);
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
     }
+    return;
+  }
+  throw InputError(path.string() + ":1: empty file (no header row)");
+}
+
+CsvReader::~CsvReader() = default;
+
+std::uint64_t CsvReader::bytes_consumed() const {
+  return in_->bytes_consumed();
+}
+
+std::uint64_t CsvReader::size() const {
+  return in_->size();
+}
+
+bool CsvReader::next(std::vector<double>& values) {
+  values.clear();
+  while (in_->getline(text_)) {
+    const std::size_t lineno = in_->line_number();
+    std::string_view sv = trim(text_);
+    if (sv.empty() || sv.front() == '#') continue;
     std::size_t start = 0;
     std::size_t ncell = 0;
     while (true) {
       const std::size_t comma = sv.find(',', start);
       std::string_view cell = trim(sv.substr(start, comma - start));
-      if (ncell >= t.columns.size()) {
-        throw InputError(where(path, lineno) + "more cells than the header's " +
-                         std::to_string(t.columns.size()) + " columns");
+      if (ncell >= columns_.size()) {
+        throw InputError(where(path_, lineno) + "more cells than the header's " +
+                         std::to_string(columns_.size()) + " columns");
       }
       double v = std::nan("");
       if (!cell.empty()) {
         if (cell.front() == '+') cell.remove_prefix(1);
         const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
         if (ec != std::errc() || ptr != cell.data() + cell.size()) {
-          throw InputError(where(path, lineno) + "column '" + t.columns[ncell] +
+          throw InputError(where(path_, lineno) + "column '" + columns_[ncell] +
                            "': not a number: '" + std::string(cell.substr(0, 40)) + "'");
         }
       }
-      t.values.push_back(v);
+      values.push_back(v);
       ++ncell;
       if (comma == std::string_view::npos) break;
       start = comma + 1;
     }
-    if (ncell != t.columns.size()) {
-      throw InputError(where(path, lineno) + "row has " + std::to_string(ncell) + " cells, header has " +
-                       std::to_string(t.columns.size()));
+    if (ncell != columns_.size()) {
+      throw InputError(where(path_, lineno) + "row has " + std::to_string(ncell) +
+                       " cells, header has " + std::to_string(columns_.size()));
     }
-    t.line_of_row.push_back(lineno);
+    line_ = lineno;
+    return true;
   }
-  if (in.bad()) throw InputError(path.string() + ": read error");
-  if (t.columns.empty()) throw InputError(path.string() + ":1: empty file (no header row)");
+  return false;
+}
+
+CsvTable read_csv(const std::filesystem::path& path) {
+  CsvReader reader(path);
+  CsvTable t;
+  t.source = path;
+  t.columns = reader.columns();
+  std::vector<double> row;
+  while (reader.next(row)) {
+    t.values.insert(t.values.end(), row.begin(), row.end());
+    t.line_of_row.push_back(reader.line());
+  }
   return t;
 }
 
@@ -133,6 +157,7 @@ void CsvWriter::row(std::span<const double> values) {
   }
   line_ += '\n';
   file_.stream() << line_;
+  if (!file_.stream()) throw InputError(file_.path().string() + ": write failed (disk full?)");
 }
 
 }  // namespace armtrack::io

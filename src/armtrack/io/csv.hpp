@@ -3,12 +3,15 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "armtrack/core/input_file.hpp"
 #include "armtrack/io/atomic_file.hpp"
 
 namespace armtrack::io {
@@ -28,8 +31,36 @@ struct CsvTable {
   std::vector<double> column(const std::string& name) const;
 };
 
-/// Reads a whole numeric CSV. Throws InputError "FILE:LINE: what" on a malformed cell, a row of
-/// the wrong width, an empty file or a missing header.
+/// Reads a numeric CSV row by row in bounded memory (chunked, at most kMaxTableInputBytes and
+/// kMaxLineBytes a line, core/input_file.hpp; the stop request is honoured). Throws InputError
+/// "FILE:LINE: what" on a malformed cell, a row of the wrong width, an empty file or a missing
+/// header.
+class CsvReader {
+ public:
+  /// Opens the file and reads up to its header row.
+  explicit CsvReader(const std::filesystem::path& path);
+  ~CsvReader();
+  CsvReader(const CsvReader&) = delete;
+  CsvReader& operator=(const CsvReader&) = delete;
+  /// The header, trimmed.
+  const std::vector<std::string>& columns() const { return columns_; }
+  /// The next row's values (columns().size() of them, NaN for empty cells); false at the end.
+  bool next(std::vector<double>& values);
+  /// 1-based file line of the latest row.
+  std::size_t line() const { return line_; }
+  /// Bytes read so far and the file's size (0 for a stream), to size the caller's storage.
+  std::uint64_t bytes_consumed() const;
+  std::uint64_t size() const;
+
+ private:
+  std::filesystem::path path_;
+  std::unique_ptr<InputFile> in_;
+  std::vector<std::string> columns_;
+  std::string text_;
+  std::size_t line_ = 0;
+};
+
+/// Reads a whole numeric CSV into a table (CsvReader's checks).
 CsvTable read_csv(const std::filesystem::path& path);
 
 /// Writes a numeric CSV atomically. Values are printed in the shortest form that reads back exactly.

@@ -71,9 +71,22 @@ void RawLogWriter::record(LogRecordType type, std::span<const std::uint8_t> payl
   while (done < buf_.size()) {
     const ssize_t w = ::write(fd_, buf_.data() + done, buf_.size() - done);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw InputError(path_.string() + ": write failed: " + std::strerror(errno));
+    if (w <= 0) {
+      // Disk full, file too large, I/O error: cut the partial record so the log ends on a
+      // whole one, and write nothing more.
+      const int err = w < 0 ? errno : ENOSPC;
+      if (::ftruncate(fd_, static_cast<off_t>(written_)) != 0) {
+        // best effort: the reader stops at a truncated record anyway
+      }
+      buf_.clear();
+      ::close(fd_);
+      fd_ = -1;
+      throw InputError(path_.string() + ": write failed: " + std::strerror(err) + " (" +
+                       std::to_string(written_) + " bytes of whole records kept)");
+    }
     done += static_cast<std::size_t>(w);
   }
+  written_ += buf_.size();
   buf_.clear();
   if (std::chrono::steady_clock::now() - last_sync_ >= sync_interval_) sync();
 }

@@ -23,6 +23,9 @@ class RawLogWriter {
   RawLogWriter(const RawLogWriter&) = delete;
   RawLogWriter& operator=(const RawLogWriter&) = delete;
 
+  /// The writers below throw InputError naming the file when a write fails (disk full, file
+  /// size limit): the log is cut back to its last whole record and closed; later calls do
+  /// nothing.
   void config(const std::string& json);
   void serial(std::span<const std::uint8_t> bytes, std::uint64_t host_ns);
   void stream_start(std::uint64_t host_ns);
@@ -36,6 +39,7 @@ class RawLogWriter {
 
   std::filesystem::path path_;
   int fd_ = -1;
+  std::uint64_t written_ = 0;  ///< bytes of whole records in the file
   std::vector<std::uint8_t> buf_;
   std::chrono::milliseconds sync_interval_;
   std::chrono::steady_clock::time_point last_sync_;

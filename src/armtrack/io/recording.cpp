@@ -96,6 +96,7 @@ void SessionWriter::add(const ImuSample& s, const protocol::RawFrame& f) {
   for (auto v : f.gyro) t << '\t' << v;
   if (config_.wire.format == protocol::Format::kArmtrack) t << '\t' << f.cable_adc;
   t << '\n';
+  if (!t) throw InputError(txt_->path().string() + ": write failed (disk full?)");
 
   if (s.sensor_id >= grouper_.slots()) return;
   if (auto group = grouper_.add(s.sensor_id, s)) write_row(*group);

@@ -26,22 +26,38 @@ void RecordingTap::attach(Acquisition& acq) {
 
 void RecordingTap::record(std::span<const std::uint8_t> bytes,
                           std::chrono::steady_clock::time_point when, bool stream_start) {
+  if (failed_) return;
   const auto ns = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(when - t0_).count());
-  if (stream_start) {
-    // The configuration the board confirmed, then the marker (the decoder resynchronises there).
-    config_.device = acquisition_->stats().device;
-    log_->config(config_.to_json());
-    log_->stream_start(ns);
-    if (session_) {
-      session_->config(config_);
-      session_->stream_start();
+  try {
+    if (stream_start) {
+      // The configuration the board confirmed, then the marker (the decoder resynchronises
+      // there).
+      config_.device = acquisition_->stats().device;
+      log_->config(config_.to_json());
+      log_->stream_start(ns);
+      if (session_) {
+        session_->config(config_);
+        session_->stream_start();
+      }
+      return;
     }
-    return;
+    if (full()) return;
+    log_->serial(bytes, ns);
+    if (session_) session_->bytes(bytes);
+  } catch (const std::exception& e) {
+    // Not a link problem: the acquisition must not reconnect for it, tracking goes on.
+    {
+      std::lock_guard lock(error_mutex_);
+      error_ = e.what();
+    }
+    failed_ = true;
   }
-  if (full()) return;
-  log_->serial(bytes, ns);
-  if (session_) session_->bytes(bytes);
+}
+
+std::string RecordingTap::error() const {
+  std::lock_guard lock(error_mutex_);
+  return error_;
 }
 
 std::uint64_t RecordingTap::rows() const {

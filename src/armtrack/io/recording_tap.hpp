@@ -5,8 +5,11 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <atomic>
 #include <memory>
+#include <mutex>
 #include <span>
+#include <string>
 
 #include "armtrack/io/recording.hpp"
 
@@ -35,6 +38,12 @@ class RecordingTap {
   std::uint64_t rows() const;
   /// The row limit is reached: nothing more is recorded.
   bool full() const;
+  /// A write failed (disk full, file size limit, I/O error): nothing more is recorded, what
+  /// was written stays whole (the raw log ends on its last whole record); the acquisition
+  /// goes on. May be read from any thread.
+  bool failed() const { return failed_.load(); }
+  /// The failure, one line naming the file ("" while none).
+  std::string error() const;
   /// Closes (syncs) the raw log.
   void close();
   /// Renames session.csv/.txt into place (no-op for a raw log only).
@@ -52,6 +61,9 @@ class RecordingTap {
   std::unique_ptr<SessionDecoder> session_;
   std::unique_ptr<RawLogWriter> log_;
   std::chrono::steady_clock::time_point t0_;
+  std::atomic<bool> failed_{false};
+  mutable std::mutex error_mutex_;
+  std::string error_;
 };
 
 }  // namespace armtrack::io

@@ -26,7 +26,7 @@ void SessionRecorder::start() {
 }
 
 bool SessionRecorder::done() const {
-  return tap_.full() || acquisition_.state() == LinkState::kFailed;
+  return tap_.full() || tap_.failed() || acquisition_.state() == LinkState::kFailed;
 }
 
 void SessionRecorder::stop() {
@@ -35,6 +35,11 @@ void SessionRecorder::stop() {
 }
 
 void SessionRecorder::finish() {
+  if (tap_.failed()) {
+    throw InputError(tap_.error() + "; recording stopped (" + std::to_string(tap_.rows()) +
+                     " samples kept in " + paths_.log.string() +
+                     "; `armtrack convert` turns it into CSV)");
+  }
   if (acquisition_.state() == LinkState::kFailed && !tap_.full()) {
     throw InputError(acquisition_.error() + " (" + std::to_string(tap_.rows()) +
                      " samples kept in " + paths_.log.string() +

@@ -25,12 +25,13 @@ class SessionRecorder {
   /// Opens the port and starts acquiring; if the port cannot be opened the raw log is removed
   /// and the InputError rethrown.
   void start();
-  /// The row limit is reached or the link failed for good.
+  /// The row limit is reached, the link failed for good or a write failed (disk full).
   bool done() const;
   /// Stops the acquisition and closes the raw log.
   void stop();
-  /// After stop(): renames session.csv/.txt into place, or, if the link failed before the row
-  /// limit, throws InputError with the reason and where the samples so far are kept.
+  /// After stop(): renames session.csv/.txt into place, or, if a write failed or the link
+  /// failed before the row limit, throws InputError with the reason and where the samples so
+  /// far are kept.
   void finish();
 
   std::uint64_t rows() const { return tap_.rows(); }

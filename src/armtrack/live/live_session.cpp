@@ -192,11 +192,16 @@ std::string LiveSession::status_line() const {
       static_cast<unsigned long long>(p.acquisition.lost_frames),
       static_cast<unsigned long long>(p.dropped), s.clients, calibration_state_name(p.calibration),
       100.0 * p.calibration_progress);
-  return buf;
+  return pipeline_->recording_error().empty() ? std::string(buf)
+                                              : std::string(buf) + ", NOT RECORDING";
 }
 
 std::string LiveSession::error() const {
   return pipeline_ ? pipeline_->error() : "";
+}
+
+std::string LiveSession::recording_error() const {
+  return pipeline_ ? pipeline_->recording_error() : "";
 }
 
 }  // namespace armtrack::live

@@ -59,6 +59,9 @@ class LiveSession {
   std::string status_line() const;
   /// Non-empty when the acquisition gave up (its one-line error).
   std::string error() const;
+  /// Non-empty when the session is not (or no longer) recorded: the folder is not writable or
+  /// the disk filled (one line naming the file); tracking and streaming go on.
+  std::string recording_error() const;
 
   Server* server() { return server_.get(); }
   Pipeline* pipeline() { return pipeline_.get(); }

@@ -26,9 +26,6 @@ Pipeline::~Pipeline() {
 void Pipeline::start() {
   chain_ = std::make_unique<PoseChain>(settings_.arm, settings_.segments);
   if (settings_.raw_log.empty()) throw UsageError("the live pipeline needs a raw log path");
-  if (settings_.raw_log.has_parent_path()) {
-    std::filesystem::create_directories(settings_.raw_log.parent_path());
-  }
   // As `armtrack record` writes it, without the CSV: the configuration the board confirmed at
   // every stream start, then the serial bytes.
   io::SessionConfig session;
@@ -36,10 +33,23 @@ void Pipeline::start() {
   session.imu_count = settings_.acquisition.imu_count;
   session.segments = settings_.segments;
   session.port = settings_.acquisition.port;
-  recorder_ = std::make_unique<io::RecordingTap>(settings_.raw_log, session);
+  recording_error_.clear();
+  try {
+    if (settings_.raw_log.has_parent_path()) {
+      std::error_code ec;
+      std::filesystem::create_directories(settings_.raw_log.parent_path(), ec);
+      if (ec) {
+        throw InputError(settings_.raw_log.parent_path().string() +
+                         ": cannot create the recording folder: " + ec.message());
+      }
+    }
+    recorder_ = std::make_unique<io::RecordingTap>(settings_.raw_log, session);
+  } catch (const InputError& e) {
+    recording_error_ = e.what();  // tracking goes on without a recording
+  }
 
   acquisition_ = std::make_unique<io::Acquisition>(settings_.acquisition);
-  recorder_->attach(*acquisition_);
+  if (recorder_) recorder_->attach(*acquisition_);
   acquisition_->on_sample([this](const ImuSample& s) {
     if (acquisition_tid_.load(std::memory_order_relaxed) == 0) acquisition_tid_ = current_tid();
     queue_.push(s);
@@ -109,6 +119,11 @@ bool Pipeline::request_recalibration() {
   if (!started_) return false;
   recalibrate_ = true;
   return true;
+}
+
+std::string Pipeline::recording_error() const {
+  if (!recording_error_.empty()) return recording_error_;
+  return recorder_ ? recorder_->error() : "";
 }
 
 std::string Pipeline::error() const {

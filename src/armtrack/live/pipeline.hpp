@@ -63,13 +63,18 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  /// Opens the port (throws InputError), creates the raw log and starts both threads.
+  /// Opens the port (throws InputError), creates the raw log and starts both threads. A raw
+  /// log that cannot be created (unwritable folder) does not stop the tracking: see
+  /// recording_error().
   void start();
   /// Stops acquisition, drains the queue, closes the recording. Idempotent.
   void stop();
   PipelineStats stats() const;
   /// The acquisition failed for good (its one-line error()), or "".
   std::string error() const;
+  /// Why the session is not (or no longer) recorded — the raw log could not be created or a
+  /// write failed (disk full) — one line naming the file; "" while recording.
+  std::string recording_error() const;
   /// Asks the processing thread to start the arm tracker over (the start protocol again) before
   /// its next sample; false when the pipeline is not running.
   bool request_recalibration();
@@ -81,6 +86,7 @@ class Pipeline {
   std::vector<FrameSink*> sinks_;
   std::unique_ptr<io::Acquisition> acquisition_;
   std::unique_ptr<io::RecordingTap> recorder_;
+  std::string recording_error_;  // set in start()
   std::unique_ptr<PoseChain> chain_;
   BoundedQueue<ImuSample> queue_;
   std::thread processing_;

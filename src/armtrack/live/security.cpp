@@ -1,8 +1,16 @@
 #include "armtrack/live/security.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
 #include <openssl/crypto.h>
 #include <openssl/rand.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <charconv>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -107,6 +115,171 @@ std::optional<std::string> safe_request_path(std::string_view target) {
     start = end + 1;
   }
   return path;
+}
+
+namespace {
+
+/// Length of the well-formed UTF-8 sequence of a printable code point (≥ U+00A0) at `p`, or 0.
+std::size_t printable_utf8_length(const unsigned char* p, std::size_t left) {
+  const unsigned char c = p[0];
+  std::size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xbf;  // range of the second byte
+  if (c >= 0xc2 && c <= 0xdf) {
+    n = 2;
+    if (c == 0xc2) lo = 0xa0;  // U+0080..U+009F are C1 control codes
+  } else if (c >= 0xe0 && c <= 0xef) {
+    n = 3;
+    if (c == 0xe0) lo = 0xa0;  // overlong
+    if (c == 0xed) hi = 0x9f;  // surrogates
+  } else if (c >= 0xf0 && c <= 0xf4) {
+    n = 4;
+    if (c == 0xf0) lo = 0x90;
+    if (c == 0xf4) hi = 0x8f;
+  } else {
+    return 0;
+  }
+  if (left < n || p[1] < lo || p[1] > hi) return 0;
+  for (std::size_t i = 2; i < n; ++i) {
+    if (p[i] < 0x80 || p[i] > 0xbf) return 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+std::string printable(std::string_view text, std::size_t max_bytes) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  const std::size_t shown = std::min(text.size(), max_bytes);
+  out.reserve(shown + 16);
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  for (std::size_t i = 0; i < shown; ++i) {
+    const unsigned char c = bytes[i];
+    if (c == '\\') {
+      out += "\\\\";
+    } else if (c >= 0x20 && c < 0x7f) {
+      out.push_back(static_cast<char>(c));
+    } else if (const std::size_t n = c >= 0x80 ? printable_utf8_length(bytes + i, shown - i) : 0) {
+      out.append(text.substr(i, n));
+      i += n - 1;
+    } else {
+      out += "\\x";
+      out.push_back(kHex[c >> 4]);
+      out.push_back(kHex[c & 0xf]);
+    }
+  }
+  if (shown < text.size()) out += "...(" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
+std::optional<unsigned> parse_decimate(std::string_view text) {
+  unsigned v = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+  if (v < 1 || v > 1000) return std::nullopt;
+  return v;
+}
+
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) {
+    return static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  });
+  return out;
+}
+
+/// "host" as it appears in an origin: an IPv6 address in brackets.
+std::string origin_host(const std::string& host) {
+  if (host.find(':') != std::string::npos && host.front() != '[') return "[" + host + "]";
+  return host;
+}
+
+}  // namespace
+
+std::vector<std::string> default_allowed_origins(const std::string& listen_address,
+                                                 std::uint16_t port, bool tls) {
+  std::set<std::string> hosts{"127.0.0.1", "localhost", "[::1]"};
+  const std::string listen = lower(listen_address);
+  const bool wildcard = listen.empty() || listen == "0.0.0.0" || listen == "::" || listen == "[::]";
+  if (!wildcard) hosts.insert(origin_host(listen));
+  if (wildcard) {
+    ifaddrs* list = nullptr;
+    if (::getifaddrs(&list) == 0) {
+      for (ifaddrs* a = list; a; a = a->ifa_next) {
+        if (!a->ifa_addr || !(a->ifa_flags & IFF_UP)) continue;
+        char buf[INET6_ADDRSTRLEN] = {};
+        if (a->ifa_addr->sa_family == AF_INET) {
+          const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+          if (::inet_ntop(AF_INET, &in->sin_addr, buf, sizeof buf)) hosts.insert(buf);
+        } else if (a->ifa_addr->sa_family == AF_INET6 && listen != "0.0.0.0") {
+          const auto* in6 = reinterpret_cast<const sockaddr_in6*>(a->ifa_addr);
+          if (IN6_IS_ADDR_LINKLOCAL(&in6->sin6_addr)) continue;  // needs a zone: no browser use
+          if (::inet_ntop(AF_INET6, &in6->sin6_addr, buf, sizeof buf))
+            hosts.insert("[" + lower(buf) + "]");
+        }
+      }
+      ::freeifaddrs(list);
+    }
+    char name[256] = {};
+    if (::gethostname(name, sizeof name - 1) == 0 && name[0]) {
+      hosts.insert(lower(name));
+      if (std::string_view(name).find('.') == std::string_view::npos)
+        hosts.insert(lower(name) + ".local");
+    }
+  }
+  const std::string scheme = tls ? "https://" : "http://";
+  const bool default_port = (tls && port == 443) || (!tls && port == 80);
+  std::vector<std::string> out;
+  for (const auto& h : hosts) {
+    out.push_back(scheme + h + ":" + std::to_string(port));
+    if (default_port) out.push_back(scheme + h);
+  }
+  return out;
+}
+
+bool origin_in(std::string_view origin, const std::vector<std::string>& allowed) {
+  const std::string o = lower(origin);
+  for (const auto& a : allowed) {
+    if (o == lower(a)) return true;
+  }
+  return false;
+}
+
+RateLimitedLog::RateLimitedLog(Sink sink, double per_second, double burst)
+    : sink_(std::move(sink)),
+      per_second_(per_second),
+      burst_(burst),
+      tokens_(burst),
+      last_(std::chrono::steady_clock::now()) {}
+
+void RateLimitedLog::operator()(std::string_view line) {
+  if (!sink_) return;
+  std::string out;
+  {
+    std::lock_guard lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    tokens_ = std::min(burst_, tokens_ + per_second_ * std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+    if (tokens_ < 1.0) {
+      ++pending_suppressed_;
+      ++total_suppressed_;
+      return;
+    }
+    tokens_ -= 1.0;
+    if (pending_suppressed_ > 0) {
+      out = "(" + std::to_string(pending_suppressed_) + " log lines suppressed) ";
+      pending_suppressed_ = 0;
+    }
+    out += printable(line, 400);
+  }
+  sink_(out);
+}
+
+std::uint64_t RateLimitedLog::suppressed() const {
+  std::lock_guard lock(mutex_);
+  return total_suppressed_;
 }
 
 }  // namespace armtrack::live

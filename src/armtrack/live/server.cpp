@@ -11,6 +11,20 @@
 
 namespace armtrack::live {
 
+bool Server::Impl::admit(const std::string& address) {
+  const auto it = pending_by_address.find(address);
+  if (it != pending_by_address.end() && it->second >= cfg.max_pending_per_address) return false;
+  if (pending.size() >= cfg.max_pending && !pending.empty()) {
+    // Many addresses at once: the oldest unauthenticated connection makes room.
+    const auto oldest = pending.begin();
+    Session* victim = oldest->second.session;
+    remove_pending(oldest->first);
+    ++evicted;
+    victim->shutdown();
+  }
+  return true;
+}
+
 void Server::Impl::do_accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (stopping) return;
@@ -19,16 +33,25 @@ void Server::Impl::do_accept() {
     } else {
       beast::error_code pe;
       const auto ep = socket.remote_endpoint(pe);
-      std::string peer = pe ? "?" : ep.address().to_string() + ":" + std::to_string(ep.port());
+      std::string address = pe ? "?" : ep.address().to_string();
+      std::string peer = pe ? "?" : address + ":" + std::to_string(ep.port());
       if (sessions.size() >= cfg.max_connections) {
         log("refused connection from " + peer + ": " + std::to_string(cfg.max_connections) +
             " connections open");
-        ++refused;
+        ++conn_refused;
+        socket.close(pe);
+      } else if (!admit(address)) {
+        log("refused connection from " + peer + ": " +
+            std::to_string(cfg.max_pending_per_address) +
+            " connections from this address have not shown the token yet");
+        ++conn_refused;
         socket.close(pe);
       } else if (tls) {
-        start_http_session(*this, TlsStream(PlainStream(std::move(socket)), *tls), std::move(peer));
+        start_http_session(*this, TlsStream(PlainStream(std::move(socket)), *tls), std::move(peer),
+                           std::move(address));
       } else {
-        start_http_session(*this, PlainStream(std::move(socket)), std::move(peer));
+        start_http_session(*this, PlainStream(std::move(socket)), std::move(peer),
+                           std::move(address));
       }
     }
     do_accept();
@@ -68,6 +91,12 @@ Server::Server(ServerConfig config) : impl_(std::make_shared<Impl>()) {
   if (!ec) s.acceptor.bind(endpoint, ec);
   if (!ec) s.acceptor.listen(net::socket_base::max_listen_connections, ec);
   if (ec) throw ListenError("cannot listen on " + where + ": " + ec.message());
+  if (s.cfg.max_viewers == 0 || s.cfg.max_pending == 0 || s.cfg.max_pending_per_address == 0)
+    throw UsageError("the viewer and connection limits must be at least 1");
+  s.logger = std::make_unique<RateLimitedLog>(s.cfg.log, s.cfg.log_lines_per_second, 50);
+  s.origins = default_allowed_origins(s.cfg.listen_address, s.acceptor.local_endpoint().port(),
+                                      s.tls.has_value());
+  s.origins.insert(s.origins.end(), s.cfg.allowed_origins.begin(), s.cfg.allowed_origins.end());
   s.do_accept();
   s.thread = std::thread([&s] {
     s.io_tid = static_cast<long>(::syscall(SYS_gettid));
@@ -116,6 +145,9 @@ ServerStats Server::stats(bool clear_latencies) const {
   st.messages_sent = impl_->sent.load();
   st.messages_dropped = impl_->dropped.load();
   st.requests_refused = impl_->refused.load();
+  st.connections_refused = impl_->conn_refused.load();
+  st.pending_evicted = impl_->evicted.load();
+  st.log_lines_suppressed = impl_->logger ? impl_->logger->suppressed() : 0;
   st.io_tid = impl_->io_tid.load();
   std::lock_guard lock(impl_->mutex);
   auto& l = impl_->latencies;

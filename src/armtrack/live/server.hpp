@@ -34,6 +34,10 @@ struct ApiResponse {
   std::string body;
 };
 
+/// Default cap on simultaneous viewers (ServerConfig::max_viewers), from the measurement in
+/// bench/README.md, 'Live server under load'.
+inline constexpr std::size_t kDefaultMaxViewers = 256;
+
 struct ServerConfig {
   /// Address to bind. Anything but a loopback address exposes the server to the network.
   std::string listen_address = "127.0.0.1";
@@ -45,7 +49,10 @@ struct ServerConfig {
   std::filesystem::path node_modules;
   /// Access token every request must carry; empty disables the check (loopback only).
   std::string token;
-  /// Origins (scheme://host[:port]) besides the server's own allowed to open the stream.
+  /// Origins (scheme://host[:port]) allowed to open the stream and to PUT/POST, besides
+  /// default_allowed_origins() of the listen address and port (security.hpp: loopback names,
+  /// the listen address, for a wildcard address the interfaces and the host name). The Host
+  /// header of a request never counts. docs/streaming.md, 'Security model'.
   std::vector<std::string> allowed_origins;
   /// PEM certificate chain and private key; both set → HTTPS/WSS only.
   std::filesystem::path tls_cert;
@@ -53,12 +60,26 @@ struct ServerConfig {
   /// Frames a client may have queued before the oldest is dropped (per client): 0.3 s at
   /// 100 Hz rides out a busy browser, a client that stopped reading loses frames after that.
   std::size_t client_queue_frames = 32;
-  /// Longest time a client may take to send a complete HTTP request (slowloris guard).
+  /// Longest time a client that has shown the token may take to send a complete HTTP request.
   std::chrono::milliseconds request_timeout{10000};
+  /// Longest time a new connection may take (TLS handshake included) to send its first
+  /// complete request, which must carry the token (pre-auth slowloris guard).
+  std::chrono::milliseconds auth_timeout{5000};
   /// Largest accepted HTTP request header, bytes.
   std::uint32_t max_header_bytes = 8192;
-  /// Most simultaneous connections; more are refused.
-  std::size_t max_connections = 64;
+  /// Connections from one client address that have not shown the token yet; more from that
+  /// address are refused at once.
+  std::size_t max_pending_per_address = 8;
+  /// Connections from all addresses that have not shown the token yet; past it the oldest of
+  /// them is closed, so a flood from many addresses cannot lock legitimate viewers out.
+  std::size_t max_pending = 128;
+  /// Most simultaneous WebSocket viewers; more get 503. Set from the measurement in
+  /// bench/README.md, 'Live server under load'.
+  std::size_t max_viewers = kDefaultMaxViewers;
+  /// Most simultaneous connections of every kind; more are refused.
+  std::size_t max_connections = 1024;
+  /// Log lines a second (average; bursts of 50): more are counted and reported as one line.
+  double log_lines_per_second = 20;
   /// Answers requests under /api/ (called on the I/O thread; must return quickly); unset → 404.
   /// PUT and POST from a browser must come from the server's own origin (or an allowed one) and
   /// carry Content-Type application/json.
@@ -73,6 +94,9 @@ struct ServerStats {
   std::uint64_t messages_sent = 0;
   std::uint64_t messages_dropped = 0;  ///< dropped for clients that did not keep up
   std::uint64_t requests_refused = 0;  ///< 401/403/4xx answers
+  std::uint64_t connections_refused = 0;  ///< closed at accept (per-address or total limit)
+  std::uint64_t pending_evicted = 0;      ///< pre-auth connections closed for newer ones
+  std::uint64_t log_lines_suppressed = 0;
   /// Time from `received` (publish argument) to completion of the WebSocket write, µs, for the
   /// most recent writes (ring buffer, newest last); only writes of messages with a `received`.
   std::vector<float> write_latency_us;

@@ -21,15 +21,22 @@ constexpr const char* kTokenCookie = "armtrack_token";
 template <class Stream>
 class HttpSession final : public Session, public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
-  HttpSession(Server::Impl& impl, Stream&& stream, std::string peer)
-      : impl_(impl), stream_(std::move(stream)), peer_(std::move(peer)) {
+  HttpSession(Server::Impl& impl, Stream&& stream, std::string peer, const std::string& address)
+      : impl_(impl),
+        stream_(std::move(stream)),
+        peer_(std::move(peer)),
+        pending_id_(impl_.add_pending(this, address)),
+        auth_deadline_(Clock::now() + impl_.cfg.auth_timeout) {
     impl_.sessions.insert(this);
   }
-  ~HttpSession() override { impl_.sessions.erase(this); }
+  ~HttpSession() override {
+    impl_.remove_pending(pending_id_);
+    impl_.sessions.erase(this);
+  }
 
   void run() {
     if constexpr (kIsTls<Stream>) {
-      beast::get_lowest_layer(stream_).expires_after(impl_.cfg.request_timeout);
+      beast::get_lowest_layer(stream_).expires_at(auth_deadline_);
       stream_.async_handshake(
           ssl::stream_base::server, [self = this->shared_from_this()](beast::error_code ec) {
             if (ec) {
@@ -56,7 +63,12 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     parser_.emplace();
     parser_->header_limit(impl_.cfg.max_header_bytes);
     parser_->body_limit(16 * 1024);
-    beast::get_lowest_layer(stream_).expires_after(impl_.cfg.request_timeout);
+    // Until it has shown the token, the connection has auth_timeout from its accept in all.
+    if (authenticated_) {
+      beast::get_lowest_layer(stream_).expires_after(impl_.cfg.request_timeout);
+    } else {
+      beast::get_lowest_layer(stream_).expires_at(auth_deadline_);
+    }
     http::async_read(stream_, buffer_, *parser_,
                      [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
                        self->on_read(ec);
@@ -69,8 +81,9 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
       return close();
     }
     if (ec == beast::error::timeout) {
+      const auto limit = authenticated_ ? impl_.cfg.request_timeout : impl_.cfg.auth_timeout;
       impl_.log("closed connection from " + peer_ + ": no complete request within " +
-                std::to_string(impl_.cfg.request_timeout.count()) + " ms");
+                std::to_string(limit.count()) + " ms");
       return close();
     }
     if (ec == ssl::error::stream_truncated) return close();
@@ -120,16 +133,12 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     return std::nullopt;
   }
 
+  // The allow-list is fixed at start (ServerConfig::allowed_origins and the defaults of the
+  // listen address); the request's own Host header is never trusted.
   bool origin_allowed(const Request& req) const {
     const auto origin = req[http::field::origin];
     if (origin.empty()) return true;  // not a browser; the token is the check
-    const std::string own =
-        std::string(kIsTls<Stream> ? "https://" : "http://") + std::string(req[http::field::host]);
-    if (origin == own) return true;
-    for (const auto& allowed : impl_.cfg.allowed_origins) {
-      if (origin == allowed) return true;
-    }
-    return false;
+    return origin_in(origin, impl_.origins);
   }
 
   void handle(Request req) {
@@ -142,6 +151,10 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
                     std::string(token ? "wrong" : "no") + " access token for " + *path,
                     "access token required (open the URL armtrack printed at start)");
     }
+    if (!authenticated_) {
+      authenticated_ = true;
+      impl_.remove_pending(pending_id_);
+    }
     if (websocket::is_upgrade(req)) {
       if (*path != "/stream")
         return refuse(req, http::status::not_found, "no stream at " + *path, "not found");
@@ -152,12 +165,18 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
       }
       unsigned decimate = 1;
       if (auto d = query_parameter(req.target(), "decimate")) {
-        try {
-          decimate = static_cast<unsigned>(std::clamp(std::stoi(*d), 1, 1000));
-        } catch (const std::exception&) {
-          return refuse(req, http::status::bad_request, "bad decimate",
-                        "decimate: integer 1..1000");
+        const auto parsed = parse_decimate(*d);
+        if (!parsed) {
+          return refuse(req, http::status::bad_request, "bad decimate '" + printable(*d, 40) + "'",
+                        "decimate must be an integer 1..1000");
         }
+        decimate = *parsed;
+      }
+      if (impl_.stream_sessions >= impl_.cfg.max_viewers) {
+        return refuse(req, http::status::service_unavailable,
+                      std::to_string(impl_.cfg.max_viewers) + " viewers connected",
+                      "too many viewers (" + std::to_string(impl_.cfg.max_viewers) +
+                          "); try again later");
       }
       beast::get_lowest_layer(stream_).expires_never();
       start_stream_session(impl_, std::move(stream_), peer_, decimate, std::move(req));
@@ -198,8 +217,11 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     send(std::move(res), !req.keep_alive());
   }
 
+  // The message may quote the request (a path): escaped, so never binary or invalid UTF-8.
   static std::string json_error(const std::string& message) {
-    return nlohmann::json{{"error", message}}.dump() + "\n";
+    return nlohmann::json{{"error", printable(message, 300)}}.dump(
+               -1, ' ', false, nlohmann::json::error_handler_t::replace) +
+           "\n";
   }
 
   Response json_response(const Request& req, int status, std::string body) {
@@ -295,6 +317,9 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
   Server::Impl& impl_;
   Stream stream_;
   std::string peer_;
+  std::uint64_t pending_id_;
+  Clock::time_point auth_deadline_;
+  bool authenticated_ = false;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
 };
@@ -302,11 +327,12 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
 }  // namespace
 
 template <class Stream>
-void start_http_session(Server::Impl& impl, Stream stream, std::string peer) {
-  std::make_shared<HttpSession<Stream>>(impl, std::move(stream), std::move(peer))->run();
+void start_http_session(Server::Impl& impl, Stream stream, std::string peer, std::string address) {
+  std::make_shared<HttpSession<Stream>>(impl, std::move(stream), std::move(peer), address)->run();
 }
 
-template void start_http_session<PlainStream>(Server::Impl&, PlainStream, std::string);
-template void start_http_session<TlsStream>(Server::Impl&, TlsStream, std::string);
+template void start_http_session<PlainStream>(Server::Impl&, PlainStream, std::string,
+                                              std::string);
+template void start_http_session<TlsStream>(Server::Impl&, TlsStream, std::string, std::string);
 
 }  // namespace armtrack::live

@@ -22,6 +22,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "armtrack/live/security.hpp"
 #include "armtrack/live/server.hpp"
 #include "armtrack/live/static_files.hpp"
 
@@ -76,7 +77,19 @@ struct Server::Impl {
   std::vector<StreamClient*> clients;       // I/O thread only
   std::map<std::string, Message> retained;  // I/O thread only: sent to new clients after hello
   std::atomic<std::size_t> client_count{0};
-  std::atomic<std::uint64_t> sent{0}, dropped{0}, refused{0};
+  std::atomic<std::uint64_t> sent{0}, dropped{0}, refused{0}, conn_refused{0}, evicted{0};
+  // Connections that have not shown the token yet (I/O thread only): by accept order, and
+  // how many per client address.
+  struct Pending {
+    Session* session;
+    std::string address;
+  };
+  std::map<std::uint64_t, Pending> pending;
+  std::map<std::string, std::size_t> pending_by_address;
+  std::uint64_t next_pending_id = 1;
+  std::size_t stream_sessions = 0;  // I/O thread only: viewers, handshake included
+  std::vector<std::string> origins;  // allowed Origin values (fixed after construction)
+  std::unique_ptr<RateLimitedLog> logger;
   mutable std::mutex mutex;  // guards hello, latencies
   std::string hello;
   std::vector<float> latencies;
@@ -90,9 +103,28 @@ struct Server::Impl {
   tcp::acceptor acceptor{ioc};
   std::thread thread;
 
+  /// Every line is escaped (security.hpp printable()) and rate-limited.
   void log(const std::string& line) const {
-    if (cfg.log) cfg.log(line);
+    if (logger) (*logger)(line);
   }
+  /// Registers a new connection as not yet authenticated; returns its id.
+  std::uint64_t add_pending(Session* session, const std::string& address) {
+    const std::uint64_t id = next_pending_id++;
+    pending.emplace(id, Pending{session, address});
+    ++pending_by_address[address];
+    return id;
+  }
+  /// It showed the token, or it is gone (idempotent).
+  void remove_pending(std::uint64_t id) {
+    const auto it = pending.find(id);
+    if (it == pending.end()) return;
+    const auto a = pending_by_address.find(it->second.address);
+    if (a != pending_by_address.end() && --a->second == 0) pending_by_address.erase(a);
+    pending.erase(it);
+  }
+  /// Room for one more connection from `address` (false: refuse it); closes the oldest
+  /// unauthenticated connection when all addresses together have too many.
+  bool admit(const std::string& address);
   void record_latency(Clock::time_point received) {
     if (received.time_since_epoch().count() == 0) return;
     const float us = std::chrono::duration<float, std::micro>(Clock::now() - received).count();
@@ -115,7 +147,7 @@ struct Server::Impl {
 /// Serves HTTP requests on a new connection (TLS handshake first) until it closes or becomes a
 /// stream (server_http_session.cpp). Instantiated for PlainStream and TlsStream.
 template <class Stream>
-void start_http_session(Server::Impl& impl, Stream stream, std::string peer);
+void start_http_session(Server::Impl& impl, Stream stream, std::string peer, std::string address);
 
 /// Completes the WebSocket handshake of `req` and streams to the viewer, every `decimate`-th
 /// frame (server_stream_session.cpp). Instantiated for PlainStream and TlsStream.

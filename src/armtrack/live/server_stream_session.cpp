@@ -22,8 +22,10 @@ class StreamSession final : public Session,
   StreamSession(Server::Impl& impl, Stream&& stream, std::string peer, unsigned decimate)
       : impl_(impl), ws_(std::move(stream)), peer_(std::move(peer)), decimate_(decimate) {
     impl_.sessions.insert(this);
+    ++impl_.stream_sessions;
   }
   ~StreamSession() override {
+    --impl_.stream_sessions;
     impl_.sessions.erase(this);
     std::erase(impl_.clients, static_cast<StreamClient*>(this));
     if (registered_) impl_.client_count.fetch_sub(1);
