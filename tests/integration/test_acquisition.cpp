@@ -214,7 +214,11 @@ TEST(Acquisition, EmulateRecordFiveSecondsThenATerminalClientThenConvert) {
   const auto bad = run_armtrack("convert --input '" + (dir / "bad.atlog").string() +
                                 "' --output '" + (dir / "bad").string() + "'");
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
-  EXPECT_NE(bad.output.find("CRC mismatch"), std::string::npos) << bad.output;
+  // The two bytes land in a record's payload or CRC (CRC mismatch) or, depending on how long
+  // the recording came out, in its length field.
+  EXPECT_TRUE(bad.output.find("CRC mismatch") != std::string::npos ||
+              bad.output.find("bad record length") != std::string::npos)
+      << bad.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.csv"));
 }
 
