@@ -20,6 +20,7 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/arm_tracker.hpp"
+#include "armtrack/arm/forearm_tracker.hpp"
 #include "armtrack/arm/strapdown.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/units.hpp"
@@ -491,6 +492,50 @@ void BM_ArmTrackerUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ArmTrackerUpdate);
+
+/// The one-IMU (table-top) tracker: the table-top start protocol, then forearm sweeps across the
+/// table and lifts with the elbow on the pivot, thesis error model, the forearm IMU alone.
+void BM_ForearmTrackerUpdate(benchmark::State& state) {
+  sim::ScenarioOptions o;
+  o.seed = 1;
+  sim::ArmSessionParams p;
+  p.blocks = 0;
+  p.start = sim::ArmStart::kTableTop;
+  auto session = std::make_shared<sim::ArmSession>(p);
+  double t = session->last_key_time();
+  for (int i = 0; i < 20; ++i) {
+    sim::ArmJoints j = sim::table_top_home();
+    j.q[sim::ArmJoints::kAxial] = units::deg_to_rad(i % 2 ? 40.0 : -45.0);
+    j.q[sim::ArmJoints::kFlexion] += units::deg_to_rad(i % 3 == 2 ? 35.0 : 3.0);
+    session->append_key(t += 1.3, j);
+    session->append_key(t += 1.2, sim::table_top_home());
+    session->append_key(t += 2.0, sim::table_top_home());
+  }
+  sim::MotionScenario sc(sim::arm_session_setup(session, o), o);
+  const arm::ArmConfig config = simulate::arm_config_of(*sc.arm_description());
+  std::vector<ImuSample> fa(session->sample_count());
+  std::vector<double> cable(fa.size());
+  for (std::size_t k = 0; k < fa.size(); ++k) {
+    const double tk = session->sample_time(k);
+    const sim::BoardReading r = sc.source().sample(tk);
+    fa[k].t = tk;
+    fa[k].gyr = r.imu[0].gyr;
+    fa[k].acc = r.imu[0].acc;
+    fa[k].temp_c = r.imu[0].temp_c;
+    cable[k] = r.cable_mm;
+  }
+  arm::ForearmTracker tracker(config);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tracker.update(fa[k], cable[k]));
+    if (++k == fa.size()) {
+      k = 0;
+      tracker.reset();
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ForearmTrackerUpdate);
 
 }  // namespace
 

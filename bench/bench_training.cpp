@@ -4,9 +4,11 @@
 // writes it, re-scored as `armtrack train` does (arm tracker → engine), and compared trial by
 // trial with the engine on the true poses (truth_trials.csv).
 //
-//   bench_training [--seeds N] [--first-seed S] [--ideal] [--verbose] [--keep DIR]
+//   bench_training [--seeds N] [--first-seed S] [--table-top] [--ideal] [--verbose] [--keep DIR]
 //
-// --ideal: error-free sensors (what is left is the tracker's own and the engine's).
+// --table-top: the one-IMU board, scenario `training-session-table` (forearm IMU, elbow on the
+// pivot, the table-top tracker). --ideal: error-free sensors (what is left is the tracker's own
+// and the engine's).
 //
 // Targets: success/failure agreement 100 %, movement time within 0.1 s, range of motion within
 // 2°, end-point error within 1 cm, aperture error within 0.5 mm.
@@ -137,6 +139,7 @@ int main(int argc, char** argv) {
   std::uint64_t first = 101;
   bool verbose = false;
   bool ideal = false;
+  bool table_top = false;
   std::string keep;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -146,23 +149,26 @@ int main(int argc, char** argv) {
       first = std::strtoull(argv[++i], nullptr, 10);
     } else if (a == "--ideal") {
       ideal = true;
+    } else if (a == "--table-top") {
+      table_top = true;
     } else if (a == "--verbose") {
       verbose = true;
     } else if (a == "--keep" && i + 1 < argc) {
       keep = argv[++i];
     } else {
       std::fprintf(stderr,
-                   "usage: bench_training [--seeds N] [--first-seed S] [--ideal] [--verbose] "
-                   "[--keep DIR]\n");
+                   "usage: bench_training [--seeds N] [--first-seed S] [--table-top] [--ideal] "
+                   "[--verbose] [--keep DIR]\n");
       return 2;
     }
   }
   std::string tmpl = (fs::temp_directory_path() / "bench-training-XXXXXX").string();
   const fs::path tmp = keep.empty() ? fs::path(::mkdtemp(tmpl.data())) : fs::path(keep);
 
-  std::printf("training-session seeds %llu–%llu: tracked poses (arm tracker on imu.csv) vs true "
+  const std::string scenario = table_top ? "training-session-table" : "training-session";
+  std::printf("%s seeds %llu–%llu: tracked poses (arm tracker on imu.csv) vs true "
               "poses, same engine\n\n",
-              static_cast<unsigned long long>(first),
+              scenario.c_str(), static_cast<unsigned long long>(first),
               static_cast<unsigned long long>(first + seeds - 1));
   std::printf("| seed | trials | failures (true) | success agreement | max Δ movement time | "
               "max Δ ROM | max Δ end-point error | max Δ aperture error |\n");
@@ -173,7 +179,7 @@ int main(int argc, char** argv) {
   for (int k = 0; k < seeds; ++k) {
     const std::uint64_t seed = first + static_cast<std::uint64_t>(k);
     simulate::ScenarioRun run;
-    run.scenario = "training-session";
+    run.scenario = scenario;
     run.seed = seed;
     run.errors = !ideal;
     run.output = tmp / ("seed-" + std::to_string(seed));

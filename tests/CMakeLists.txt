@@ -39,7 +39,8 @@ armtrack_test(train unit armtrack::train)
 armtrack_test(simulate unit armtrack::simulate)
 armtrack_test(offline unit armtrack::offline)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
-armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline)
+armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline
+  armtrack::simulate)
 foreach(_t test_integration)
   if(TARGET ${_t})
     add_dependencies(${_t} armtrack)

@@ -50,6 +50,10 @@ export const mat = {
   strap: new THREE.MeshLambertMaterial({ color: 0x3a4654 }),
   metal: new THREE.MeshPhongMaterial({ color: 0xc4ccd4, specular: 0xffffff, shininess: 60 }),
   sensor: new THREE.MeshLambertMaterial({ color: 0x2f80ed }),
+  // Table-top mode: the upper arm carries no sensor and is not tracked — drawn faded.
+  untracked: new THREE.MeshLambertMaterial({ color: 0xe2b08f, transparent: true, opacity: 0.35,
+                                             depthWrite: false }),
+  pad: new THREE.MeshLambertMaterial({ color: 0x4a5563 }),
 };
 
 // Static parts are merged into one mesh per material kind (vertex colours): a software renderer
@@ -221,9 +225,20 @@ export const arm = {
   finger: new THREE.Group(),  // the moving finger of the split hook, pivot at the wrist
   hookTip: new THREE.Object3D(),
   lengths: { upper: 0.30, fore: 0.33 },
+  tableTop: false,  // one IMU on the forearm, the elbow on its pivot (docs/arm.md)
 };
 world.add(arm.upper);
 world.add(arm.fore);
+/// The table-top elbow pad (armrest) under the pivot; shown in table-top mode only.
+export const elbowPad = new THREE.Mesh(new THREE.CylinderGeometry(0.07, 0.07, 0.02, 28), mat.pad);
+elbowPad.visible = false;
+world.add(elbowPad);
+/// Puts the pad under the elbow pivot `p` (body frame, m) and shows it.
+export function placeElbowPad(p) {
+  const v = toThree(p);
+  elbowPad.position.set(v.x, v.y - 0.046 - 0.01, v.z);
+  elbowPad.visible = true;
+}
 
 function hookFinger(sign) {
   // A split-hook finger: straight from the wrist unit, then curling inward at the tip.
@@ -239,14 +254,20 @@ export function buildArm() {
   const Lu = arm.lengths.upper;
   const Lf = arm.lengths.fore;
   const Y = (y) => new THREE.Vector3(0, y, 0);
-  arm.upper.add(limb(Y(-0.02), Y(-Lu + 0.03), 0.047, mat.skin));
-  const strapU = (new THREE.Mesh(new THREE.CylinderGeometry(0.05, 0.05, 0.03, 24), mat.strap));
-  strapU.position.y = -0.5 * Lu;
-  arm.upper.add(strapU);
-  const imuU = (new THREE.Mesh(new THREE.BoxGeometry(0.035, 0.045, 0.012), mat.sensor));
-  imuU.position.set(0.05, -0.5 * Lu, 0);
-  imuU.rotation.y = Math.PI / 2;
-  arm.upper.add(imuU);
+  if (arm.tableTop) {
+    // One IMU: the upper arm is the resting posture (shoulder → pivot), faded, no sensor on it;
+    // the elbow rests on a pad at the pivot.
+    arm.upper.add(limb(Y(-0.02), Y(-Lu + 0.03), 0.047, mat.untracked));
+  } else {
+    arm.upper.add(limb(Y(-0.02), Y(-Lu + 0.03), 0.047, mat.skin));
+    const strapU = (new THREE.Mesh(new THREE.CylinderGeometry(0.05, 0.05, 0.03, 24), mat.strap));
+    strapU.position.y = -0.5 * Lu;
+    arm.upper.add(strapU);
+    const imuU = (new THREE.Mesh(new THREE.BoxGeometry(0.035, 0.045, 0.012), mat.sensor));
+    imuU.position.set(0.05, -0.5 * Lu, 0);
+    imuU.rotation.y = Math.PI / 2;
+    arm.upper.add(imuU);
+  }
   const elbow = (new THREE.Mesh(new THREE.SphereGeometry(0.046, 24, 16), mat.skin));
   arm.fore.add(elbow);
   // Residual limb, then the socket, the wrist unit and the hook (tip at Lf).

@@ -28,6 +28,11 @@ const CALIBRATION_WORDS = {
   elbow_cycles: 'Bend and straighten your elbow three times',
   shoulder_cycles: 'Raise your straight arm forward twice',
 };
+/// The one-IMU board's start (table-top: the elbow on its pad).
+const CALIBRATION_WORDS_TABLE_TOP = {
+  hold_still: 'Rest your forearm on the table, pointing straight ahead, and keep still',
+  elbow_cycles: 'Keep the elbow on the pad and lift your hand off the table three times',
+};
 
 /// Points of a trial: 10 × level for a success; Box and Blocks also 2 × level per block moved.
 export function trialPoints(r) {
@@ -192,7 +197,7 @@ function placeObjects(objects) {
 // The training panel.
 export function createTraining({ api, remote }) {
   const t = {
-    enabled: false, session: 0, workspace: null, geometry: null, geometryKey: '',
+    enabled: false, tableTop: false, session: 0, workspace: null, geometry: null, geometryKey: '',
     trials: new Map(),  // "session:trial" → TrialResult
     feedback: [],       // what was played (for the browser test): {kind, t}
     summary: null, rom: { trial: 0, min: Infinity, max: -Infinity },
@@ -343,7 +348,8 @@ export function createTraining({ api, remote }) {
 
   function instruction(st, g, m) {
     const cal = m.calibration || {};
-    if (cal.state && cal.state !== 'tracking') return CALIBRATION_WORDS[cal.state] || 'Getting ready…';
+    if (cal.state && cal.state !== 'tracking')
+      return (t.tableTop ? CALIBRATION_WORDS_TABLE_TOP : CALIBRATION_WORDS)[cal.state] || 'Getting ready…';
     switch (st.status) {
       case 'waiting_calibration': return 'Getting ready…';
       case 'paused': return 'Paused — press Resume when you are ready';
@@ -449,6 +455,7 @@ export function createTraining({ api, remote }) {
     state: t,
     onHello(hello) {
       t.enabled = !!hello.training;
+      t.tableTop = hello.imu_count === 1;
       t.geometry = null;
       $('training').hidden = !t.enabled;
       if (t.enabled) loadTrials();

@@ -5,7 +5,7 @@
 // read-only therapist view of a remote server.
 import * as THREE from '/vendor/three/build/three.module.js';
 import uPlot from '/vendor/uplot/uPlot.esm.js';
-import { adaptResolution, arm, buildArm, camera, quatToThree, renderStats, renderer, resize, scene,
+import { adaptResolution, arm, buildArm, camera, placeElbowPad, quatToThree, renderStats, renderer, resize, scene,
          setHookOpening, toBody, toThree } from './scene.js';
 import { createTraining } from './training.js';
 import { reanchor, setupXR, updateXR, xr } from './xr.js';
@@ -74,6 +74,24 @@ const el = (id) => document.getElementById(id);
 function chip(id, text, cls) { const c = el(id); c.textContent = text; c.className = 'chip' + (cls ? ' ' + cls : ''); }
 const STEPS = ['hold_still', 'elbow_cycles', 'shoulder_cycles', 'tracking'];
 const REPS = { elbow_cycles: 3, shoulder_cycles: 2 };
+/// The guided start of the board: two IMUs (N-pose, elbow, shoulder) or the forearm alone
+/// (table-top: forearm on the table, three lifts; no shoulder step).
+const GUIDE_TABLE_TOP = {
+  hold_still: ['Rest the forearm on the table', 'elbow on the pad, forearm pointing straight ahead — 5 s'],
+  elbow_cycles: ['Lift the hand three times', 'elbow stays on the pad, lift and lower the hand'],
+};
+const guideDefault = {};
+function setGuide(tableTop) {
+  document.querySelectorAll('#guide-steps li').forEach((li) => {
+    const st = li.dataset.state;
+    const title = li.querySelector('.step-title'), hint = li.querySelector('.step-hint');
+    if (!guideDefault[st]) guideDefault[st] = [title.textContent, hint.textContent];
+    const words = (tableTop && GUIDE_TABLE_TOP[st]) || guideDefault[st];
+    title.textContent = words[0];
+    hint.textContent = words[1];
+    li.hidden = tableTop && st === 'shoulder_cycles';
+  });
+}
 function showCalibration(cal) {
   const idx = STEPS.indexOf(cal.state);
   document.querySelectorAll('#guide-steps li').forEach((li, i) => {
@@ -112,6 +130,7 @@ function applyPose(m) {
   arm.fore.position.copy(toThree(m.joints.elbow));
   arm.fore.quaternion.copy(quatToThree(m.segments.forearm.q));
   setHookOpening(m.hook_open_mm || 0);
+  if (m.tracking === 'table_top') placeElbowPad(m.joints.elbow);
 }
 
 function onMessage(text) {
@@ -119,6 +138,8 @@ function onMessage(text) {
   if (m.type === 'hello') {
     state.hello = m;
     arm.lengths = { upper: m.segments.upper_arm.length_m, fore: m.segments.forearm.length_m };
+    arm.tableTop = m.imu_count === 1;
+    setGuide(arm.tableTop);
     buildArm();
     training.onHello(m);
     return;

@@ -19,11 +19,14 @@
 #include <vector>
 
 #include "armtrack/arm/arm_config.hpp"
+#include "armtrack/core/error.hpp"
+#include "armtrack/live/live_training.hpp"
 #include "armtrack/live/pose_chain.hpp"
 #include "armtrack/live/server.hpp"
 #include "armtrack/live/ws_client.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
+#include "armtrack/simulate/training_patient.hpp"
 #include "armtrack/train/training_engine.hpp"
 #include "testing.hpp"
 
@@ -371,6 +374,87 @@ TEST(LiveServe, BadUsageExitsTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   const auto r2 = testing::run_armtrack("serve --emulate --token short");
   EXPECT_EQ(r2.exit_code, 2) << r2.output;
+}
+
+
+// The one-IMU board through the live chain: a forearm-only board (sensor id 0 = forearm) runs
+// the table-top tracker, the exercise engine gets table-top poses and reports trials; boards that
+// do not fit the arm.json are refused with one line.
+TEST(LiveTableTop, ForearmOnlyBoardThroughThePoseChainProducesTrainingEvents) {
+  simulate::register_training_scenarios();
+  sim::ScenarioOptions so;
+  so.seed = 3;
+  const auto scenario = sim::make_scenario("training-session-table", so);
+  ASSERT_EQ(scenario->segments(), std::vector<std::string>{"forearm"});
+  arm::ArmConfig config = simulate::arm_config_of(*scenario->arm_description());
+  const double period = std::lround(1e6 / scenario->rate_hz()) * 1e-6;
+  config.rate_hz = 1.0 / period;
+  live::PoseChain chain(config, scenario->segments());
+  EXPECT_EQ(chain.mode(), arm::TrackingMode::kTableTop);
+  const train::WorkspaceMode mode = live::workspace_mode_for(scenario->segments());
+  ASSERT_EQ(mode, train::WorkspaceMode::kTableTop);
+  std::vector<json> events;
+  live::LiveTraining training(train::default_plan(), train::workspace_from_config(config, mode),
+                              so.seed, [&](std::string message, std::string) {
+                                const json m = json::parse(message);
+                                if (m["type"] == "train") events.push_back(m["event"]);
+                              });
+  sim::BoardSource& source = scenario->source();
+  int trial_ends = 0, successes = 0;
+  bool saw_tracking = false;
+  for (std::uint32_t k = 0; k * period < 150.0 && trial_ends < 6; ++k) {
+    const double t = k * period;
+    const sim::BoardReading r = source.sample(t);
+    ImuSample s;
+    s.counter = k;
+    s.sensor_id = 0;
+    s.t = t;
+    s.gyr = r.imu[0].gyr;
+    s.acc = r.imu[0].acc;
+    s.temp_c = r.imu[0].temp_c;
+    s.cable_mm = r.cable_mm;
+    auto frame = chain.add(s);
+    ASSERT_TRUE(frame) << "one IMU: every sample is a frame";
+    EXPECT_FALSE(frame->imu[0].present);
+    EXPECT_TRUE(frame->imu[1].present);
+    EXPECT_EQ(frame->pose.mode, arm::TrackingMode::kTableTop);
+    if (frame->pose.calibration == arm::CalibrationState::kTracking && !saw_tracking) {
+      saw_tracking = true;
+      const json msg = json::parse(live::encode_pose_message(*frame, {}));
+      EXPECT_EQ(msg["tracking"], "table_top");
+      EXPECT_TRUE(msg["angles_rad"]["shoulder_elevation"].is_null());
+      EXPECT_TRUE(msg["angles_rad"]["elbow_flexion"].is_number());
+    }
+    events.clear();
+    const json state = training.update(frame->pose);
+    for (const json& e : events) {
+      if (e["type"] != "trial_end") continue;
+      ++trial_ends;
+      successes += e["result"]["success"].get<bool>() ? 1 : 0;
+    }
+    (void)state;
+  }
+  EXPECT_TRUE(saw_tracking);
+  EXPECT_GE(trial_ends, 5);
+  EXPECT_GE(successes, 4);  // the 4th reach is the deliberate timeout
+  EXPECT_EQ(json::parse(training.trials_json().dump())["workspace"]["mode"], "table_top");
+
+  // Boards and arm.json that do not fit: one-line errors, not a wrong pose.
+  const auto refused = [&](const std::vector<std::string>& segments, const arm::ArmConfig& c,
+                           const std::string& what) {
+    try {
+      live::PoseChain bad(c, segments);
+      ADD_FAILURE() << "accepted " << what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  refused({"upper_arm"}, config, "needs an IMU on the forearm");
+  refused({"upper_arm", "forearm"}, config, "segments.upper_arm.mounting");
+  sim::ScenarioOptions two;
+  const auto rehab = sim::make_scenario("rehab-session", two);
+  refused({"forearm"}, simulate::arm_config_of(*rehab->arm_description()),
+          "'table-top' start protocol");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -186,6 +187,123 @@ TEST_F(TrainCommand, BadConfigInputAndUsage) {
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.output.find("--plan"), std::string::npos);
   EXPECT_NE(help.output.find("training.seed"), std::string::npos);
+}
+
+
+/// The one-IMU board: `training-session-table` (forearm IMU alone, elbow on the pivot).
+class TrainTableTop : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<TempDir>();
+    const auto r = run_armtrack("simulate --scenario training-session-table --seed " +
+                                std::to_string(kTableSeed) + " --output " + dir_->path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  static void TearDownTestSuite() { dir_.reset(); }
+  static fs::path at(const std::string& name) { return *dir_ / name; }
+  static constexpr std::uint64_t kTableSeed = 12;
+  static std::unique_ptr<TempDir> dir_;
+};
+std::unique_ptr<TempDir> TrainTableTop::dir_;
+
+TEST_F(TrainTableTop, SimulateWritesAOneImuSessionWithTheDeliberateFailures) {
+  for (const char* f : {"imu.csv", "arm.json", "plan.json", "truth.csv", "truth_trials.csv"})
+    EXPECT_TRUE(fs::exists(at(f))) << f;
+  const io::CsvTable imu = io::read_csv(at("imu.csv"));
+  EXPECT_EQ(io::imu_segments(imu), std::vector<std::string>{"forearm"});
+  EXPECT_TRUE(imu.find("cable_mm"));
+  EXPECT_EQ(io::read_csv(at("truth.csv")).rows(), imu.rows());
+  const arm::ArmConfig config = arm::read_arm_config(at("arm.json"));
+  EXPECT_FALSE(config.upper_arm_imu);
+  EXPECT_EQ(config.start, "table-top");
+  EXPECT_TRUE(config.elbow_pivot_m);
+  const offline::TrainingSection section =
+      offline::parse_training_section(read_text_file(at("arm.json")));
+  EXPECT_EQ(section.mode, train::WorkspaceMode::kTableTop);
+  EXPECT_EQ(train::read_plan(at("plan.json")), train::default_plan());
+
+  const TrialsCsv trials = read_trials(at("truth_trials.csv"));
+  ASSERT_EQ(trials.rows.size(), 18u);
+  std::map<std::string, int> failures;
+  for (const auto& r : trials.rows) {
+    if (r.at("exercise") == "range_of_motion") {
+      EXPECT_EQ(r.at("movement"), "elbow_flexion");
+    }
+    if (r.at("success") == "1") continue;
+    failures[r.at("exercise") + ":" + r.at("outcome")]++;
+  }
+  const std::map<std::string, int> deliberate = {
+      {"reach:timeout", 1}, {"open_to_width:timeout", 1}, {"grasp_and_place:drop", 1}};
+  EXPECT_EQ(failures, deliberate);
+}
+
+TEST_F(TrainTableTop, RescoringInTableTopModeAgreesWithTheTruthTrials) {
+  TempDir out;
+  const auto r = run_armtrack("train --input " + at("imu.csv").string() + " --config " +
+                              at("arm.json").string() + " --plan " + at("plan.json").string() +
+                              " --output " + (out / "trials.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("table_top"), std::string::npos) << r.output;
+  const TrialsCsv truth = read_trials(at("truth_trials.csv"));
+  const TrialsCsv tracked = read_trials(out / "trials.csv");
+  ASSERT_EQ(tracked.rows.size(), truth.rows.size());
+  for (std::size_t i = 0; i < truth.rows.size(); ++i) {
+    SCOPED_TRACE("trial " + std::to_string(i + 1));
+    for (const char* c : {"exercise", "level", "success", "outcome", "movement", "trial"})
+      EXPECT_EQ(tracked.rows[i].at(c), truth.rows[i].at(c)) << c;
+    EXPECT_NEAR(std::stod(tracked.rows[i].at("movement_time_s")),
+                std::stod(truth.rows[i].at("movement_time_s")), 0.1);
+  }
+}
+
+TEST_F(TrainTableTop, ArmCommandTracksTheForearmAloneAndTheModesDoNotMix) {
+  TempDir work;
+  const auto r = run_armtrack("arm --input " + at("imu.csv").string() + " --config " +
+                              at("arm.json").string() + " --output " +
+                              (work / "pose.csv").string() + " --joints");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("table-top mode"), std::string::npos) << r.output;
+  const io::CsvTable pose = io::read_csv(work / "pose.csv");
+  const io::CsvTable truth = io::read_csv(at("truth.csv"));
+  const std::size_t calibrated = *pose.find("calibrated");
+  double sum = 0.0, n = 0.0;
+  for (std::size_t i = 0; i < pose.rows(); ++i) {
+    if (pose.at(i, calibrated) != 1.0) continue;
+    for (const char* c : {"elbow_x", "elbow_y", "elbow_z"})
+      EXPECT_NEAR(pose.at(i, *pose.find(c)), truth.at(i, *truth.find(c)), 1e-3) << c;
+    double d2 = 0.0;
+    for (const char* c : {"hook_x", "hook_y", "hook_z"})
+      d2 += std::pow(pose.at(i, *pose.find(c)) - truth.at(i, *truth.find(c)), 2);
+    sum += d2;
+    n += 1;
+  }
+  ASSERT_GT(n, 1000);
+  EXPECT_LT(std::sqrt(sum / n), 0.01);  // hook tip RMS below 1 cm
+
+  // A one-IMU recording with a two-IMU arm.json, and the other way round: one line each.
+  TempDir two;
+  ASSERT_EQ(run_armtrack("simulate --scenario rehab-session --seconds 40 --output " +
+                         two.path().string())
+                .exit_code,
+            0);
+  const std::string cases[] = {
+      "arm --input " + at("imu.csv").string() + " --config " + (two / "arm.json").string() +
+          " --output " + (work / "x.csv").string(),
+      "arm --input " + (two / "imu.csv").string() + " --config " + at("arm.json").string() +
+          " --output " + (work / "x.csv").string(),
+      "train --input " + at("imu.csv").string() + " --config " + (two / "arm.json").string() +
+          " --plan " + at("plan.json").string() + " --output " + (work / "x.csv").string(),
+  };
+  for (const std::string& args : cases) {
+    const auto e = run_armtrack(args);
+    EXPECT_EQ(e.exit_code, 1) << args << ": " << e.output;
+    // One error line (`armtrack arm` says which file it reads first).
+    const std::size_t at = e.output.find("armtrack ");
+    ASSERT_NE(at, std::string::npos) << e.output;
+    EXPECT_EQ(lines(e.output.substr(at)), 1u) << e.output;
+    EXPECT_NE(e.output.find("arm.json"), std::string::npos) << e.output;
+    EXPECT_FALSE(fs::exists(work / "x.csv"));
+  }
 }
 
 }  // namespace

@@ -46,6 +46,13 @@ TEST(PoseMessage, NamesFrameOrderAndCarriesEveryField) {
   EXPECT_EQ(m["link"]["lost"], 3);
   EXPECT_GE(m["latency_ms"].get<double>(), 2.0);
   EXPECT_TRUE(m.contains("angles_rad"));
+  EXPECT_EQ(m["tracking"], "free_space");
+  // The one-IMU board: the mode is named, the unobserved angles are null.
+  f.pose.mode = arm::TrackingMode::kTableTop;
+  f.pose.joints.shoulder_elevation = kNaN;
+  const auto t = nlohmann::json::parse(encode_pose_message(f, std::chrono::steady_clock::now()));
+  EXPECT_EQ(t["tracking"], "table_top");
+  EXPECT_TRUE(t["angles_rad"]["shoulder_elevation"].is_null());
 }
 
 TEST(HelloMessage, DescribesTheSession) {

@@ -152,3 +152,33 @@ TEST(ArmSessionKeys, AppendedKeysExtendWithoutChangingEarlierTruth) {
 
 }  // namespace
 }  // namespace armtrack::simulate
+
+namespace armtrack::simulate {
+namespace {
+
+// Table-top: the upper arm stays in sim's posture (the elbow on the table-top workspace's default
+// pivot) and the forearm points at the target; every reach target, cup and zone the engine places
+// on the table is reached exactly, and a point above the table by lifting the hand.
+TEST(ArmIk, TableTopKeepsTheElbowOnThePivotAndReachesTheTable) {
+  for (const ArmLengths arm : {ArmLengths{0.27, 0.30}, ArmLengths{0.33, 0.37}}) {
+    const train::Workspace ws = train::Workspace::table_top(arm.upper_arm_m, arm.forearm_m);
+    EXPECT_LT((elbow_position(sim::table_top_home(), arm) - ws.centre()).norm(), 1e-12);
+    EXPECT_LT((hook_position(sim::table_top_home(), arm) - ws.home()).norm(), 1e-12);
+    for (double s = -ws.table_span(); s <= ws.table_span(); s += ws.table_span() / 8) {
+      const Vec3 p = ws.table_point(s);
+      const auto j = table_top_joints(p, arm);
+      ASSERT_TRUE(j) << s;
+      EXPECT_LT((elbow_position(*j, arm) - ws.centre()).norm(), 1e-12);
+      EXPECT_LT((hook_position(*j, arm) - p).norm(), 1e-9) << s;
+      const Vec3 up = p + Vec3(0, 0, 0.05);
+      const auto lifted = table_top_joints(up, arm);
+      ASSERT_TRUE(lifted);
+      const Vec3 tip = hook_position(*lifted, arm);
+      EXPECT_NEAR((tip - ws.centre()).norm(), arm.forearm_m, 1e-12);
+      EXPECT_GT(ws.height(tip), 0.045);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace armtrack::simulate

@@ -1,6 +1,7 @@
 // `armtrack arm --input FILE --config arm.json --output FILE [--joints]
 // [--calibration SEGMENT=CAL.json]…`: the arm pose of every
-// sample of a two-IMU recording (design.md), by the same online ArmTracker the live pipeline runs.
+// sample of a recording (design.md; two IMUs, or the forearm alone: table-top), by the same online
+// tracker the live pipeline runs.
 #include <cstdio>
 #include <memory>
 
@@ -54,7 +55,7 @@ int run_arm(const std::string& input, const std::string& config_path, const std:
 }
 
 const Registration reg{
-    "arm", "Arm pose, hook-tip position and hook opening from a two-IMU recording",
+    "arm", "Arm pose, hook-tip position and hook opening from a recording (two IMUs or table-top)",
     [](CLI::App& sub) {
       auto input = std::make_shared<std::string>();
       auto config = std::make_shared<std::string>();
@@ -62,7 +63,8 @@ const Registration reg{
       auto joints = std::make_shared<bool>(false);
       auto calibrations = std::make_shared<std::vector<std::string>>();
       sub.add_option("--input", *input,
-                     "IMU CSV with segment prefixes upper_arm.*, forearm.* (and cable_mm)")
+                     "IMU CSV with segment prefixes upper_arm.*, forearm.* (forearm.* alone: "
+                     "table-top mode) and cable_mm")
           ->required();
       sub.add_option("--config", *config, "arm.json (segments, mountings, sensors, hook, start)")
           ->required();

@@ -35,9 +35,10 @@ int run_train(const TrainOptions& o) {
   int successes = 0;
   for (const auto& t : r.trials) successes += t.success ? 1 : 0;
   std::fprintf(stderr,
-               "calibrated at t = %.2f s; seed %llu; %zu trials (%d successes)%s; wrote %s\n",
+               "calibrated at t = %.2f s; seed %llu; %zu trials (%d successes)%s%s; wrote %s\n",
                r.calibrated_at_s, static_cast<unsigned long long>(r.seed), r.trials.size(),
                successes, r.plan_complete ? "" : ", plan not complete at the end of the recording",
+               r.mode == train::WorkspaceMode::kTableTop ? "; table_top mode (forearm IMU)" : "",
                o.output.c_str());
   return 0;
 }
@@ -46,7 +47,8 @@ const Registration reg{
     "train", "Re-score a recorded training session: trials CSV from IMU data, arm.json and plan",
     [](CLI::App& sub) {
       auto o = std::make_shared<TrainOptions>();
-      sub.add_option("--input", o->input, "Two-IMU recording (IMU CSV: upper_arm.*, forearm.*)")
+      sub.add_option("--input", o->input,
+                     "Recording (IMU CSV: upper_arm.*, forearm.*; forearm.* alone: table-top)")
           ->required();
       sub.add_option("--config", o->config, "arm.json of the session")->required();
       sub.add_option("--plan", o->plan, "Training plan JSON (docs/training.md)")->required();

@@ -7,6 +7,7 @@
 
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/text_file.hpp"
+#include "armtrack/core/units.hpp"
 
 namespace armtrack::arm {
 namespace {
@@ -42,7 +43,10 @@ Eigen::Matrix3d rotation(const json& j, const std::string& source, const std::st
   return svd.matrixU() * svd.matrixV().transpose();
 }
 
-SegmentConfig segment(const json& segs, const char* name, const std::string& source) {
+/// One segment; `mounting_optional`: a segment without an IMU (the upper arm of a table-top
+/// arm.json) may omit its mounting (`*has_mounting` says whether it had one).
+SegmentConfig segment(const json& segs, const char* name, const std::string& source,
+                      bool mounting_optional = false, bool* has_mounting = nullptr) {
   const std::string path = std::string("segments.") + name;
   if (!segs.contains(name)) fail(source, path + ": missing segment");
   const json& s = segs[name];
@@ -52,8 +56,12 @@ SegmentConfig segment(const json& segs, const char* name, const std::string& sou
   out.length_m = number(s["length_m"], source, path + ".length_m");
   if (!(out.length_m > 0.0)) fail(source, path + ".length_m must be > 0");
   if (out.length_m > 1.0) fail(source, path + ".length_m must be at most 1 m");
-  if (!s.contains("mounting")) fail(source, path + ".mounting: missing");
-  out.mounting = rotation(s["mounting"], source, path + ".mounting");
+  if (has_mounting) *has_mounting = s.contains("mounting");
+  if (!s.contains("mounting")) {
+    if (!mounting_optional) fail(source, path + ".mounting: missing");
+  } else {
+    out.mounting = rotation(s["mounting"], source, path + ".mounting");
+  }
   if (s.contains("sensor_position_m")) {
     out.sensor_position_m = vec3(s["sensor_position_m"], source, path + ".sensor_position_m");
     out.has_sensor_position = true;
@@ -109,8 +117,32 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
     c.rate_hz = number(j["rate_hz"], source, "rate_hz");
     if (!(c.rate_hz > 0.0)) fail(source, "rate_hz must be > 0");
   }
+  if (j.contains("start")) {
+    if (!j["start"].is_string()) fail(source, "start: expected a protocol name");
+    c.start = j["start"].get<std::string>();
+  }
+  if (!ArmConfig::known_protocol(c.start))
+    fail(source, "start: unknown protocol '" + c.start +
+                     "' (known: npose-elbow-shoulder, table-top)");
+  const bool table_top = c.start == "table-top";
+  if (j.contains("elbow_pivot_m")) {
+    c.elbow_pivot_m = vec3(j["elbow_pivot_m"], source, "elbow_pivot_m");
+    const double d = c.elbow_pivot_m->norm();
+    if (!(d > 0.05 && d <= 1.0))
+      fail(source, "elbow_pivot_m: must be 0.05..1 m from the shoulder centre");
+  }
   if (!j.contains("segments") || !j["segments"].is_object()) fail(source, "segments: missing");
-  c.upper_arm = segment(j["segments"], "upper_arm", source);
+  if (table_top && !j["segments"].contains("upper_arm")) {
+    // A forearm-only arm.json: the upper arm is only the pivot's distance from the shoulder.
+    if (!c.elbow_pivot_m)
+      fail(source,
+           "segments.upper_arm: missing (a table-top arm.json without it needs elbow_pivot_m)");
+    c.upper_arm.length_m = c.elbow_pivot_m->norm();
+    c.upper_arm.sensor_position_m = Vec3(0.04, 0.0, -0.5 * c.upper_arm.length_m);
+    c.upper_arm_imu = false;
+  } else {
+    c.upper_arm = segment(j["segments"], "upper_arm", source, table_top, &c.upper_arm_imu);
+  }
   c.forearm = segment(j["segments"], "forearm", source);
   if (j.contains("sensors")) {
     c.upper_arm_sensor = sensor(j["sensors"], "upper_arm", source, base_dir);
@@ -123,13 +155,12 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
       if (!(c.hook_per_cable > 0.0)) fail(source, "hook.hook_per_cable must be > 0");
     }
   }
-  if (j.contains("start")) {
-    if (!j["start"].is_string()) fail(source, "start: expected a protocol name");
-    c.start = j["start"].get<std::string>();
-  }
-  if (!ArmConfig::known_protocol(c.start))
-    fail(source, "start: unknown protocol '" + c.start + "' (known: npose-elbow-shoulder)");
   return c;
+}
+
+Vec3 ArmConfig::default_elbow_pivot(double upper_arm_m) {
+  const double a = units::deg_to_rad(20.0);
+  return upper_arm_m * Vec3(0.0, std::sin(a), -std::cos(a));
 }
 
 ArmConfig read_arm_config(const std::filesystem::path& path) {
@@ -138,10 +169,12 @@ ArmConfig read_arm_config(const std::filesystem::path& path) {
 
 std::string arm_config_json(const ArmConfig& c) {
   const auto arr = [](const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
-  const auto seg = [&](const SegmentConfig& s) {
+  const auto seg = [&](const SegmentConfig& s, bool imu) {
+    json o = {{"length_m", s.length_m}};
+    if (!imu) return o;
     json rows = json::array();
     for (int r = 0; r < 3; ++r) rows.push_back(arr(s.mounting.row(r).transpose()));
-    json o = {{"length_m", s.length_m}, {"mounting", rows}};
+    o["mounting"] = rows;
     if (s.has_sensor_position) o["sensor_position_m"] = arr(s.sensor_position_m);
     return o;
   };
@@ -160,10 +193,13 @@ std::string arm_config_json(const ArmConfig& c) {
   };
   json j;
   j["rate_hz"] = c.rate_hz;
-  j["segments"] = {{"upper_arm", seg(c.upper_arm)}, {"forearm", seg(c.forearm)}};
-  j["sensors"] = {{"upper_arm", sen(c.upper_arm_sensor)}, {"forearm", sen(c.forearm_sensor)}};
+  j["segments"] = {{"upper_arm", seg(c.upper_arm, c.upper_arm_imu)},
+                   {"forearm", seg(c.forearm, true)}};
+  j["sensors"] = {{"forearm", sen(c.forearm_sensor)}};
+  if (c.upper_arm_imu) j["sensors"]["upper_arm"] = sen(c.upper_arm_sensor);
   j["hook"] = {{"hook_per_cable", c.hook_per_cable}};
   j["start"] = c.start;
+  if (c.elbow_pivot_m) j["elbow_pivot_m"] = arr(*c.elbow_pivot_m);
   return j.dump(2) + "\n";
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "armtrack/calib/calibration_file.hpp"
@@ -31,15 +32,29 @@ using SensorConfig = calib::Calibration;
 
 struct ArmConfig {
   double rate_hz = kDefaultRateHz;  ///< IMU sample rate, Hz
+  /// segments.upper_arm describes an IMU (has a "mounting"); false for a forearm-only
+  /// (table-top) arm.json, whose upper arm is a length (or only the elbow pivot) without a sensor.
+  bool upper_arm_imu = true;
   SegmentConfig upper_arm;
   SegmentConfig forearm;
   SensorConfig upper_arm_sensor;
   SensorConfig forearm_sensor;
   double hook_per_cable = 2.22;  ///< hook-tip travel per cable travel (r_hook / r_cable, §4.1)
   std::string start = "npose-elbow-shoulder";
+  /// Table-top mode: the elbow centre resting on the armrest / table, body frame, m (optional key
+  /// "elbow_pivot_m"; unset: default_elbow_pivot(upper_arm.length_m)).
+  std::optional<Vec3> elbow_pivot_m;
 
-  /// Start protocols this version understands.
-  static bool known_protocol(const std::string& name) { return name == "npose-elbow-shoulder"; }
+  /// The table-top elbow pivot: elbow_pivot_m, or the default posture.
+  Vec3 elbow_pivot() const { return elbow_pivot_m.value_or(default_elbow_pivot(upper_arm.length_m)); }
+  /// Elbow on the armrest with the upper arm flexed 20° forward from hanging:
+  /// L_ua · (0, sin 20°, −cos 20°) (docs/arm.md, "Table-top mode").
+  static Vec3 default_elbow_pivot(double upper_arm_m);
+  /// Start protocols this version understands: "npose-elbow-shoulder" (two IMUs) and
+  /// "table-top" (forearm IMU only).
+  static bool known_protocol(const std::string& name) {
+    return name == "npose-elbow-shoulder" || name == "table-top";
+  }
 };
 
 /// Parses arm.json text. `source` names the file in error messages; sensor calibration files are

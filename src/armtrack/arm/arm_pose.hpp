@@ -7,10 +7,17 @@
 
 namespace armtrack::arm {
 
-/// Where the session is in its start protocol (design.md `npose-elbow-shoulder`).
+/// What the board's IMUs let the tracker observe (docs/arm.md, "Table-top mode").
+enum class TrackingMode : std::uint8_t {
+  kFreeSpace,  ///< IMUs on the upper arm and the forearm, shoulder fixed
+  kTableTop,   ///< one IMU on the forearm, the elbow resting on a fixed pivot
+};
+
+/// Where the session is in its start protocol (design.md `npose-elbow-shoulder`; the table-top
+/// protocol has no shoulder cycles).
 enum class CalibrationState : std::uint8_t {
-  kHoldStill,       ///< waiting for / inside the 5 s still N-pose
-  kElbowCycles,     ///< elbow flexion–extension cycles (hinge axis)
+  kHoldStill,       ///< waiting for / inside the still start pose (N-pose, or forearm on the table)
+  kElbowCycles,     ///< elbow flexion–extension cycles (hinge axis; table-top: forearm lifts)
   kShoulderCycles,  ///< shoulder flexion cycles (forward direction)
   kTracking,        ///< calibrated, tracking
 };
@@ -33,8 +40,12 @@ struct JointAngles {
 };
 
 /// One arm pose, in the patient's body frame (origin shoulder centre, x right, y forward, z up).
+/// Table-top mode: the elbow is the fixed pivot, the upper arm is not measured — `upper_arm` is
+/// the documented posture (along shoulder → pivot, its roll given by the elbow hinge) and the
+/// joint angles not observed (shoulder, carrying angle) are NaN.
 struct ArmPose {
   double t = 0.0;                     ///< device time, s
+  TrackingMode mode = TrackingMode::kFreeSpace;
   Quat upper_arm = Quat::Identity();  ///< segment → body
   Quat forearm = Quat::Identity();    ///< segment → body
   Vec3 elbow = Vec3::Zero();          ///< elbow centre, m

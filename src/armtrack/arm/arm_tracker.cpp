@@ -148,19 +148,10 @@ struct ArmTracker::Impl {
     if (!std::isfinite(cable_mm)) cable_mm = std::isfinite(fa.cable_mm) ? fa.cable_mm : ua.cable_mm;
     pose.hook_open_mm = hook.update(cable_mm);
 
-    if (pose.calibration != CalibrationState::kTracking) {
-      if (calibrator.update(s)) {
-        start_tracking();
-        pose.calibration = CalibrationState::kTracking;
-      } else {
-        pose.calibration = calibrator.state();
-        pose.calibration_progress = calibrator.progress();
-        return pose;
-      }
-    } else {
-      step(s);
-    }
-    pose.calibration_progress = 1.0;
+    if (!calibrate_or_step(
+            calibrator, s, pose, [&] { start_tracking(); },
+            [&](const TwoImuSample& x) { step(x); }))
+      return pose;
     pose.upper_arm = (predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized();
     pose.forearm = (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized();
     pose.elbow = pose.upper_arm * Vec3(0, 0, -config.upper_arm.length_m);

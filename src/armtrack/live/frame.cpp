@@ -56,6 +56,7 @@ std::string encode_pose_message(const LiveFrame& f, std::chrono::steady_clock::t
       {"t", p.t},
       {"frame", "body"},
       {"quat_order", "wxyz"},
+      {"tracking", p.mode == arm::TrackingMode::kTableTop ? "table_top" : "free_space"},
       {"segments",
        {{"upper_arm", {{"q", quat_wxyz(p.upper_arm)}}},
         {"forearm", {{"q", quat_wxyz(p.forearm)}}}}},

@@ -8,22 +8,33 @@
 
 namespace armtrack::live {
 
+namespace {
+
+/// Segment index (0 upper arm, 1 forearm) of each sensor id, −1 for none.
+std::array<int, 4> segment_of_sensor(const std::vector<std::string>& segments) {
+  std::array<int, 4> out{-1, -1, -1, -1};
+  for (std::size_t id = 0; id < segments.size() && id < out.size(); ++id) {
+    for (int seg = 0; seg < 2; ++seg) {
+      if (segments[id] == kSegmentNames[static_cast<std::size_t>(seg)]) out[id] = seg;
+    }
+  }
+  return out;
+}
+
+bool has(const std::array<int, 4>& of_sensor, int segment) {
+  return std::find(of_sensor.begin(), of_sensor.end(), segment) != of_sensor.end();
+}
+
+}  // namespace
+
 PoseChain::PoseChain(const arm::ArmConfig& config, const std::vector<std::string>& segments)
-    : tracker_(config) {
-  for (std::size_t id = 0; id < segments.size() && id < slot_of_sensor_.size(); ++id) {
-    for (int slot = 0; slot < 2; ++slot) {
-      if (segments[id] == kSegmentNames[static_cast<std::size_t>(slot)]) {
-        slot_of_sensor_[id] = slot;
-      }
-    }
-  }
-  for (int slot = 0; slot < 2; ++slot) {
-    if (std::find(slot_of_sensor_.begin(), slot_of_sensor_.end(), slot) == slot_of_sensor_.end()) {
-      throw UsageError(std::string("live arm tracking needs an IMU on the ") +
-                       kSegmentNames[static_cast<std::size_t>(slot)] +
-                       " (the board's segments are given per sensor id)");
-    }
-  }
+    : slot_of_sensor_(segment_of_sensor(segments)),
+      tracker_(config, arm::tracking_mode_for(config, has(slot_of_sensor_, 0),
+                                              has(slot_of_sensor_, 1))),
+      grouper_(tracker_.mode() == arm::TrackingMode::kTableTop ? 1 : 2) {
+  // Table-top: the forearm is the only slot (an upper-arm id cannot occur here).
+  if (tracker_.mode() == arm::TrackingMode::kTableTop)
+    for (int& slot : slot_of_sensor_) slot = slot == 1 ? 0 : -1;
 }
 
 std::optional<LiveFrame> PoseChain::add(const ImuSample& s) {
@@ -37,11 +48,18 @@ std::optional<LiveFrame> PoseChain::add(const ImuSample& s) {
     return std::nullopt;
   }
 
-  const ImuSample& up = *group->samples[0];
-  const ImuSample& fore = *group->samples[1];
   LiveFrame f;
   f.counter = group->counter;
-  f.pose = tracker_.update(up, fore, std::isfinite(fore.cable_mm) ? fore.cable_mm : up.cable_mm);
+  if (tracker_.mode() == arm::TrackingMode::kTableTop) {
+    const ImuSample& fore = *group->samples[0];
+    f.pose = tracker_.update(nullptr, fore, fore.cable_mm);
+    f.received = fore.host_time;
+    f.imu[1] = {true, fore.gyr, fore.acc, fore.temp_c};
+    return f;
+  }
+  const ImuSample& up = *group->samples[0];
+  const ImuSample& fore = *group->samples[1];
+  f.pose = tracker_.update(&up, fore, std::isfinite(fore.cable_mm) ? fore.cable_mm : up.cable_mm);
   f.received = std::max(up.host_time, fore.host_time);
   for (std::size_t i = 0; i < 2; ++i) {
     const ImuSample& x = *group->samples[i];

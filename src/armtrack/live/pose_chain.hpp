@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "armtrack/arm/arm_config.hpp"
-#include "armtrack/arm/arm_tracker.hpp"
+#include "armtrack/arm/board_tracker.hpp"
 #include "armtrack/core/sample.hpp"
 #include "armtrack/live/frame.hpp"
 #include "armtrack/protocol/counter_grouper.hpp"
@@ -20,24 +20,28 @@ namespace armtrack::live {
 class PoseChain {
  public:
   /// `segments`: the segment of each sensor id ("upper_arm", "forearm"; the session's order).
-  /// Throws UsageError unless both segments are present.
+  /// Both segments: the two-IMU tracker (free-space); the forearm alone: the table-top tracker.
+  /// Throws InputError (one line) without a forearm IMU or when arm.json does not fit the mode
+  /// (arm::tracking_mode_for).
   PoseChain(const arm::ArmConfig& config, const std::vector<std::string>& segments);
 
-  /// Adds one sample. When the samples of its counter from both IMUs are in, runs the tracker
-  /// and returns the frame (seq and link left for the caller). A counter that never completes
-  /// (a lost frame of the other IMU) is skipped.
+  /// Adds one sample. When the samples of its counter from every tracked IMU are in, runs the
+  /// tracker and returns the frame (seq and link left for the caller). A counter that never
+  /// completes (a lost frame of the other IMU) is skipped.
   std::optional<LiveFrame> add(const ImuSample& sample);
 
   /// Counters skipped because one IMU's sample was missing (or came twice).
   std::uint64_t incomplete() const { return incomplete_ + grouper_.duplicates(); }
-  const arm::ArmTracker& tracker() const { return tracker_; }
+  const arm::BoardTracker& tracker() const { return tracker_; }
+  arm::TrackingMode mode() const { return tracker_.mode(); }
   /// Starts the tracker over: it waits for the start protocol (still N-pose …) again.
   void recalibrate() { tracker_.reset(); }
 
  private:
-  arm::ArmTracker tracker_;
   std::array<int, 4> slot_of_sensor_{-1, -1, -1, -1};  // sensor id → 0 upper arm, 1 forearm
-  protocol::CounterGrouper grouper_{2};                // slot 0 upper arm, 1 forearm
+  arm::BoardTracker tracker_;
+  // Two IMUs: slot 0 upper arm, 1 forearm; table-top: slot 0 the forearm.
+  protocol::CounterGrouper grouper_;
   std::uint64_t incomplete_ = 0;
 };
 

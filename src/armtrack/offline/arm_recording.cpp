@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "armtrack/arm/arm_tracker.hpp"
+#include "armtrack/arm/board_tracker.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/io/csv.hpp"
 #include "armtrack/io/imu_csv.hpp"
@@ -12,13 +12,14 @@
 namespace armtrack::offline {
 namespace {
 
+/// `segment`'s samples; `missing` names what is missing in the error.
 io::ImuRecording segment_of(const io::CsvTable& table, const std::string& input,
-                            const std::string& segment) {
+                            const std::string& segment, const std::string& missing) {
   const auto segs = io::imu_segments(table);
   if (std::find(segs.begin(), segs.end(), segment) == segs.end()) {
     std::string have;
     for (const auto& s : segs) have += (have.empty() ? "" : ", ") + (s.empty() ? "(none)" : s);
-    throw InputError(input + ":1: missing segment '" + segment + "' (columns " + segment +
+    throw InputError(input + ":1: missing segment " + missing + " (columns " + segment +
                      ".gx…; segments found: " + (have.empty() ? "none" : have) + ")");
   }
   return io::imu_from_table(table, segment);
@@ -48,9 +49,18 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
   const arm::ArmConfig& config = run.config;
   message("reading " + input);
   const io::CsvTable table = io::read_csv(input);
-  const io::ImuRecording ua = segment_of(table, input, "upper_arm");
-  const io::ImuRecording fa = segment_of(table, input, "forearm");
-  const std::size_t n = ua.samples.size();
+  // Both IMUs: free-space; the forearm alone: table-top (arm.json must say start "table-top").
+  const auto segs = io::imu_segments(table);
+  const bool upper = std::find(segs.begin(), segs.end(), "upper_arm") != segs.end();
+  const io::ImuRecording fa =
+      segment_of(table, input, "forearm",
+                 upper ? "'forearm'" : "'upper_arm' and 'forearm' (or 'forearm' alone: table-top)");
+  const arm::TrackingMode mode = arm::tracking_mode_for(config, upper, true);
+  const io::ImuRecording ua =
+      upper ? segment_of(table, input, "upper_arm", "'upper_arm'") : io::ImuRecording{};
+  if (mode == arm::TrackingMode::kTableTop)
+    message("forearm IMU only: table-top mode (elbow on the pivot, upper arm not measured)");
+  const std::size_t n = fa.samples.size();
   if (n < 2) throw InputError(input + ": needs at least two samples");
   if (fa.rate_hz > 0 && std::abs(fa.rate_hz - config.rate_hz) > 0.05 * config.rate_hz) {
     char buf[160];
@@ -62,13 +72,13 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
   const auto cable_col = table.find("cable_mm");
 
   io::CsvWriter w(run.output, arm_pose_columns(run.joints));
-  arm::ArmTracker tracker(config);
+  arm::BoardTracker tracker(config, mode);
   std::vector<double> row;
   int last_pct = -1;
   for (std::size_t i = 0; i < n; ++i) {
     if (hooks.interrupted && hooks.interrupted()) return {};
     const double cable = cable_col ? table.at(i, *cable_col) : kNaN;
-    const arm::ArmPose& p = tracker.update(ua.samples[i], fa.samples[i], cable);
+    const arm::ArmPose& p = tracker.update(upper ? &ua.samples[i] : nullptr, fa.samples[i], cable);
     const Quat qu = canonical(p.upper_arm), qf = canonical(p.forearm);
     row = {p.t,
            p.elbow.x(),
@@ -101,9 +111,7 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
     }
   }
   if (!tracker.calibration().done) {
-    throw InputError(input + ": the start protocol '" + config.start +
-                     "' was not found (needs ≥ 3 s still in the N-pose, 3 elbow flexion cycles, "
-                     "2 shoulder flexion cycles, then a rest)");
+    throw InputError(input + ": " + tracker.start_protocol_help());
   }
   w.commit();
   return {true, n, tracker.calibration().t_end};

@@ -1,5 +1,5 @@
-// A two-IMU recording (IMU CSV with upper_arm.* and forearm.* columns, optional cable_mm) run
-// through the online arm::ArmTracker, writing the pose CSV (positions m, quaternions sensor ->
+// A recording (IMU CSV with forearm.* and, for free-space, upper_arm.* columns, optional
+// cable_mm) run through the online tracker of its IMUs (arm::BoardTracker; forearm only: table-top), writing the pose CSV (positions m, quaternions sensor ->
 // earth, joint angles rad). `armtrack arm` is this function.
 #pragma once
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "armtrack/arm/arm_config.hpp"
-#include "armtrack/arm/arm_tracker.hpp"
+#include "armtrack/arm/board_tracker.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/text_file.hpp"
 #include "armtrack/io/atomic_file.hpp"
@@ -18,14 +18,9 @@ namespace {
 
 using nlohmann::json;
 
-/// Both segments of a two-IMU recording (a one-IMU table-top recording has no upper_arm.*).
-void require_two_imus(const io::CsvTable& table, const std::string& input) {
+bool has_segment(const io::CsvTable& table, const std::string& segment) {
   const auto segments = io::imu_segments(table);
-  for (const std::string segment : {"upper_arm", "forearm"}) {
-    if (std::find(segments.begin(), segments.end(), segment) == segments.end())
-      throw InputError(input + ":1: no " + segment +
-                       ".* columns: re-scoring needs a two-IMU recording (upper_arm and forearm)");
-  }
+  return std::find(segments.begin(), segments.end(), segment) != segments.end();
 }
 
 }  // namespace
@@ -71,40 +66,48 @@ RescoreResult rescore(const RescoreRun& run, const RescoreHooks& hooks) {
       parse_training_section(read_text_file(run.config), run.config.string());
   RescoreResult result;
   result.seed = run.seed.value_or(section.seed.value_or(1));
-  result.mode = section.mode.value_or(train::WorkspaceMode::kFreeSpace);
-  if (result.mode != train::WorkspaceMode::kFreeSpace) {
-    throw InputError(run.config.string() +
-                     ": training.mode: table_top re-scoring needs the one-IMU tracker, which "
-                     "this version does not have (free_space only)");
-  }
-  train::TrainingEngine engine(std::move(plan), train::workspace_from_config(config, result.mode),
-                               result.seed);
 
   const std::string input = run.input.string();
   const io::CsvTable table = io::read_csv(run.input);
-  require_two_imus(table, input);
-  const io::ImuRecording ua = io::imu_from_table(table, "upper_arm");
+  // The recording's IMUs choose the tracker: upper_arm + forearm → free-space, forearm alone →
+  // table-top (the workspace follows unless arm.json's training.mode says the same explicitly).
+  const bool upper = has_segment(table, "upper_arm");
+  if (!has_segment(table, "forearm"))
+    throw InputError(input + ":1: no forearm.* columns: re-scoring needs the forearm IMU (with "
+                     "upper_arm.* for free-space, alone for table-top)");
+  const arm::TrackingMode tracking = arm::tracking_mode_for(config, upper, true);
+  const train::WorkspaceMode tracked_mode = tracking == arm::TrackingMode::kTableTop
+                                                ? train::WorkspaceMode::kTableTop
+                                                : train::WorkspaceMode::kFreeSpace;
+  result.mode = section.mode.value_or(tracked_mode);
+  if (result.mode != tracked_mode) {
+    throw InputError(run.config.string() + ": training.mode: " +
+                     std::string(train::workspace_mode_name(result.mode)) + " does not fit " +
+                     input + " (" + (upper ? "upper_arm and forearm IMUs: free_space" :
+                                             "the forearm IMU alone: table_top") + ")");
+  }
+  train::TrainingEngine engine(std::move(plan), train::workspace_from_config(config, result.mode),
+                               result.seed);
   const io::ImuRecording fa = io::imu_from_table(table, "forearm");
-  const std::size_t n = ua.samples.size();
+  const io::ImuRecording ua = upper ? io::imu_from_table(table, "upper_arm") : io::ImuRecording{};
+  const std::size_t n = fa.samples.size();
   if (n < 2) throw InputError(input + ": needs at least two samples");
   const auto cable = table.find("cable_mm");
 
-  arm::ArmTracker tracker(config);
+  arm::BoardTracker tracker(config, tracking);
   int last_percent = -1;
   for (std::size_t i = 0; i < n; ++i) {
     if (hooks.interrupted && hooks.interrupted())
       throw InputError("interrupted; no output written");
-    const arm::ArmPose& pose =
-        tracker.update(ua.samples[i], fa.samples[i], cable ? table.at(i, *cable) : kNaN);
+    const arm::ArmPose& pose = tracker.update(upper ? &ua.samples[i] : nullptr, fa.samples[i],
+                                              cable ? table.at(i, *cable) : kNaN);
     engine.update(pose);
     const int percent = static_cast<int>(100 * (i + 1) / n);
     if (hooks.progress && percent != last_percent) hooks.progress(percent);
     last_percent = percent;
   }
   if (!tracker.calibration().done) {
-    throw InputError(input + ": the start protocol '" + config.start +
-                     "' was not found (needs >= 3 s still in the N-pose, 3 elbow flexion "
-                     "cycles, 2 shoulder flexion cycles, then a rest); no trial was scored");
+    throw InputError(input + ": " + tracker.start_protocol_help() + "; no trial was scored");
   }
   result.plan_complete = engine.done();
   engine.finish();

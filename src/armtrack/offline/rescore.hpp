@@ -1,5 +1,6 @@
-// Re-scoring a recorded (or simulated) session offline: the two-IMU recording through the same
-// online arm::ArmTracker the live pipeline runs, its poses through train::TrainingEngine with the
+// Re-scoring a recorded (or simulated) session offline: the recording through the same online
+// tracker the live pipeline runs (two IMUs: arm::ArmTracker; the forearm alone: the table-top
+// arm::ForearmTracker), its poses through train::TrainingEngine with the
 // session's plan and seed, one row per trial into the trials CSV (docs/training.md). `armtrack
 // train` is this; the training benchmark and the simulated patient use its CSV writer.
 #pragma once
@@ -30,7 +31,7 @@ TrainingSection parse_training_section(const std::string& arm_json,
 nlohmann::json training_section_json(std::uint64_t seed, train::WorkspaceMode mode);
 
 struct RescoreRun {
-  std::filesystem::path input;   ///< IMU CSV with upper_arm.* and forearm.* columns (+ cable_mm)
+  std::filesystem::path input;   ///< IMU CSV with forearm.* (and upper_arm.*) columns, cable_mm
   std::filesystem::path config;  ///< arm.json
   std::filesystem::path plan;    ///< plan JSON (train::read_plan)
   /// Engine seed; unset: arm.json's training.seed, else 1.
@@ -53,7 +54,8 @@ struct RescoreResult {
 
 /// Reads the plan and arm.json first (a bad one fails before any work), then the recording.
 /// Throws InputError with one line for a bad plan, config or recording, a recording without the
-/// two segments, or one whose start protocol never completes.
+/// forearm, a training.mode that does not fit its IMUs, or one whose start protocol never
+/// completes.
 RescoreResult rescore(const RescoreRun& run, const RescoreHooks& hooks = {});
 
 /// The trials CSV: train::trial_csv_header(), then one TrialResult::to_csv_row() a line.

@@ -27,6 +27,10 @@ struct ArmDescription {
   double rate_hz = kDefaultRateHz;
   std::array<Segment, 2> segments{};  ///< [0] upper arm, [1] forearm
   double hook_per_cable = 2.22;       ///< hook-tip travel per cable travel (r_hook / r_cable)
+  /// The one-IMU board (forearm sensor only, `table-top` start protocol) with the elbow resting
+  /// on `elbow_pivot_m` (body frame, m); segments[0] is then the upper arm's length only.
+  bool table_top = false;
+  Vec3 elbow_pivot_m = Vec3::Zero();
 };
 
 }  // namespace armtrack::sim

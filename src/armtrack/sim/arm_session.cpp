@@ -100,6 +100,38 @@ class ArmScriptBuilder {
     block_end();
   }
 
+  /// Forearm resting on the table pointing forward (5 s), three forearm lifts (the hand 30–40°
+  /// up and back down onto the table, the elbow on its pivot), then the forearm swung 25° out to
+  /// the arm's side on the table and a rest there (away from the exercises' start zone, so the
+  /// first trial starts when the patient comes back to it, not while the tracker calibrates).
+  void table_top_protocol() {
+    s_.keys_.front().j = table_top_home();
+    block_begin("table-still", false);
+    hold(5.0);
+    block_end();
+    block_begin("forearm-lifts", false);
+    for (int i = 0; i < 3; ++i) {
+      ArmJoints f = table_top_home();
+      f.q[ArmJoints::kFlexion] += deg(30, 40);
+      const double T = uni(0.8, 1.2);
+      move(f, T);
+      hold(0.2);
+      move(table_top_home(), T);
+      hold(0.3);
+    }
+    block_end();
+    block_begin("rest", false);
+    ArmJoints aside = table_top_home();
+    const double a = deg_to_rad(-25.0);
+    aside.q[ArmJoints::kAxial] = a;
+    // Still flat on the table: sin 20°·cos a·sin f = cos 20°·cos f.
+    aside.q[ArmJoints::kFlexion] =
+        std::atan2(std::cos(kTableTopElevationRad), std::sin(kTableTopElevationRad) * std::cos(a));
+    move(aside, 1.0);
+    hold(2.5);
+    block_end();
+  }
+
   void hook_to(double mm, double seconds) {
     ArmJoints j = last();
     j.q[ArmJoints::kHookMm] = mm;
@@ -225,12 +257,23 @@ ArmSession::ArmSession(const ArmSessionParams& params) : params_(params) {
   sensor_pos_[kForearm] =
       Vec3(b.uni(0.03, 0.05), b.uni(-0.015, 0.015), -length_[kForearm] * b.uni(0.3, 0.55));
   for (double& p : sway_phase_) p = b.uni(0, 2 * units::kPi);
-  b.start_protocol();
+  if (params.start == ArmStart::kTableTop) {
+    b.table_top_protocol();
+  } else {
+    b.start_protocol();
+  }
   std::vector<int> order = {0, 1, 2, 3};
   std::shuffle(order.begin(), order.end(), rng);
   for (int i = 0; i < params.blocks; ++i) b.exercise_block(order[i % 4]);
   b.hold(1.0);
   duration_ = keys_.back().t;
+}
+
+ArmJoints table_top_home() {
+  ArmJoints j;
+  j.q[ArmJoints::kElevation] = kTableTopElevationRad;
+  j.q[ArmJoints::kFlexion] = units::kPi / 2.0 - kTableTopElevationRad;
+  return j;
 }
 
 void ArmSession::append_key(double t, const ArmJoints& joints) {
@@ -385,6 +428,10 @@ ArmDescription ArmSession::description() const {
     d.segments[s].sensor_position_m = rounded(sensor_pos_[s]);
   }
   d.hook_per_cable = params_.hook_per_cable;
+  if (params_.start == ArmStart::kTableTop) {
+    d.table_top = true;
+    d.elbow_pivot_m = truth(0.0).elbow;
+  }
   return d;
 }
 
@@ -498,10 +545,13 @@ MotionScenarioSetup arm_session_setup(std::shared_ptr<const ArmSession> session,
                                       const ScenarioOptions& options) {
   const ArmSessionParams& params = session->params();
   MotionScenarioSetup setup;
-  setup.segments = {"upper_arm", "forearm"};
+  // A table-top session is the one-IMU board: the forearm sensor alone.
+  const bool one_imu = params.start == ArmStart::kTableTop;
+  setup.segments = one_imu ? std::vector<std::string>{"forearm"}
+                           : std::vector<std::string>{"upper_arm", "forearm"};
   WornTemperatureParams worn;
   worn.skin_coupling = 0.6;
-  for (int s = 0; s < 2; ++s) {
+  for (int s = one_imu ? ArmSession::kForearm : 0; s < 2; ++s) {
     setup.motion.push_back(std::make_shared<ArmSensorMotion>(session, s));
     setup.temperature.push_back(std::make_shared<WornTemperature>(worn));
   }

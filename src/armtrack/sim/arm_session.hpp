@@ -11,6 +11,7 @@
 
 #include "armtrack/core/rotation.hpp"
 #include "armtrack/core/sample.hpp"
+#include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_description.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/scenario.hpp"
@@ -24,8 +25,22 @@ struct ArmJoints {
   std::array<double, kCount> q{};
 };
 
+/// The start protocol a session begins with (docs/arm.md).
+enum class ArmStart : std::uint8_t {
+  kNposeElbowShoulder,  ///< N-pose, elbow cycles, shoulder cycles, rest (two IMUs)
+  kTableTop,            ///< forearm on the table pointing forward, forearm lifts, rest (one IMU)
+};
+
+/// The table-top posture: the upper arm flexed this much forward from hanging (plane 0, no
+/// axial rotation at the start), the elbow on its pivot; the forearm horizontal at flexion
+/// 90° − this. The same posture as arm::ArmConfig::default_elbow_pivot.
+inline constexpr double kTableTopElevationRad = units::deg_to_rad(20.0);
+/// Joints of the table-top start pose (forearm on the table, pointing straight forward).
+ArmJoints table_top_home();
+
 struct ArmSessionParams {
   std::uint64_t seed = 1;
+  ArmStart start = ArmStart::kNposeElbowShoulder;
   double rate_hz = kDefaultRateHz;   ///< sample rate, Hz
   int blocks = 4;                    ///< 60 s exercise blocks after the start protocol
   double block_s = 60.0;             ///< length of one exercise block, s

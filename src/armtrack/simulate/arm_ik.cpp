@@ -82,3 +82,28 @@ std::optional<sim::ArmJoints> reach_joints(const Vec3& tip, const ArmLengths& ar
 }
 
 }  // namespace armtrack::simulate
+
+namespace armtrack::simulate {
+
+std::optional<sim::ArmJoints> table_top_joints(const Vec3& tip, const ArmLengths& arm,
+                                               const sim::ArmJoints& keep,
+                                               const JointLimits& limits) {
+  const sim::ArmJoints home = sim::table_top_home();
+  const Vec3 pivot = elbow_position(home, arm);
+  const Vec3 d = tip - pivot;
+  if (d.norm() < 1e-6) return std::nullopt;
+  // Forearm direction in the upper arm's frame before its axial rotation:
+  // Rz(axial)·(0, sin flexion, −cos flexion).
+  const Vec3 local = rot_x(-home.q[J::kElevation]) * d.normalized();
+  sim::ArmJoints j = keep;
+  j.q[J::kPlane] = home.q[J::kPlane];
+  j.q[J::kElevation] = home.q[J::kElevation];
+  j.q[J::kFlexion] = std::acos(std::clamp(-local.z(), -1.0, 1.0));
+  j.q[J::kAxial] = std::atan2(-local.x(), local.y());
+  if (j.q[J::kFlexion] < limits.flexion_min || j.q[J::kFlexion] > limits.flexion_max ||
+      std::abs(j.q[J::kPlane] + j.q[J::kAxial]) > limits.rotation_max)
+    return std::nullopt;
+  return j;
+}
+
+}  // namespace armtrack::simulate

@@ -46,4 +46,13 @@ std::optional<sim::ArmJoints> reach_joints(const Vec3& tip, const ArmLengths& ar
                                            std::optional<Vec3> elbow_direction = std::nullopt,
                                            const JointLimits& limits = {});
 
+/// Table-top mode: the upper arm held in sim's table-top posture (elbow on its pivot), the
+/// forearm pointing from the pivot towards `tip` (the tip itself lands on that ray, forearm length
+/// from the pivot: a point above the table arc is reached by lifting the hand). Pronation and
+/// the hook opening are copied from `keep`; nullopt if the elbow or the humeral rotation would
+/// leave `limits`. Right arm.
+std::optional<sim::ArmJoints> table_top_joints(const Vec3& tip, const ArmLengths& arm,
+                                               const sim::ArmJoints& keep = {},
+                                               const JointLimits& limits = {});
+
 }  // namespace armtrack::simulate

@@ -24,6 +24,11 @@ inline arm::ArmConfig arm_config_of(const sim::ArmDescription& d) {
     sensor[s]->reference_temp_c = in.reference_temp_c;
   }
   c.hook_per_cable = d.hook_per_cable;
+  if (d.table_top) {
+    c.upper_arm_imu = false;
+    c.start = "table-top";
+    c.elbow_pivot_m = d.elbow_pivot_m;
+  }
   return c;
 }
 

@@ -45,6 +45,8 @@ constexpr double kLiftMarginM = 0.05;
 constexpr int kFreezeReach = 3;
 constexpr int kNarrowOpening = 1;
 constexpr int kDropCup = 1;
+/// Table-top range-of-motion sweeps end at this elbow flexion, deg (the hand near the shoulder).
+constexpr double kTableTopMaxFlexionDeg = 140.0;
 
 class Patient {
  public:
@@ -54,7 +56,8 @@ class Patient {
         ws_(workspace),
         arm_{session.upper_arm_length(), session.forearm_length()},
         rng_(seed * 0xD1B54A32D192ED03ull + 0x5EED),
-        failures_(failures) {}
+        failures_(failures),
+        table_top_(workspace.mode() == train::WorkspaceMode::kTableTop) {}
 
   /// The events of the pose at `t`; the engine after that pose.
   void react(double t, const std::vector<train::TrialEvent>& events,
@@ -111,7 +114,8 @@ class Patient {
   }
   /// The joints with the hook tip at `p` and the hook open `open_mm`.
   J joints_at(const Vec3& p, double open_mm) const {
-    std::optional<J> j = reach_joints(p, arm_, last(), ws_.side());
+    std::optional<J> j = table_top_ ? table_top_joints(p, arm_, last())
+                                    : reach_joints(p, arm_, last(), ws_.side());
     if (!j) {
       throw std::logic_error("training patient: no arm pose reaches (" + std::to_string(p.x()) +
                              ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")");
@@ -136,6 +140,7 @@ class Patient {
   /// Where range-of-motion sweeps start: upper arm nearly hanging in the movement's plane, elbow
   /// slightly bent, hook closed.
   J rom_start(train::RomMovement m) const {
+    if (table_top_) return sim::table_top_home();  // elbow flexion from the forearm on the table
     J j;
     j.q[J::kElevation] = deg_to_rad(5.0);
     j.q[J::kFlexion] = deg_to_rad(m == train::RomMovement::kElbowFlexion ? 10.0 : 15.0);
@@ -216,8 +221,11 @@ class Patient {
 
   void sweep(train::RomMovement m, double target_deg) {
     // Well past the target (25°), then back to the start: success on the way back.
-    const double range = deg_to_rad(target_deg + 25.0);
+    double range = deg_to_rad(target_deg + 25.0);
     const J start = last();
+    // Table-top: the hand lifts off the table towards the shoulder, up to a flexion of 140°.
+    if (table_top_)
+      range = std::min(range, deg_to_rad(kTableTopMaxFlexionDeg) - start.q[J::kFlexion]);
     J top = start;
     top.q[m == train::RomMovement::kElbowFlexion ? J::kFlexion : J::kElevation] += range;
     const double seconds = 1.0 + 0.6 * range;
@@ -292,8 +300,11 @@ class Patient {
   }
 
   void relax() {
-    J rest;
-    rest.q[J::kFlexion] = deg_to_rad(10.0);
+    J rest = sim::table_top_home();
+    if (!table_top_) {
+      rest = J{};
+      rest.q[J::kFlexion] = deg_to_rad(10.0);
+    }
     move(rest, reaction(), 1.2);
   }
 
@@ -302,6 +313,7 @@ class Patient {
   ArmLengths arm_;
   std::mt19937_64 rng_;
   bool failures_;
+  bool table_top_;
   double now_ = 0.0;
   bool returning_ = false;
   train::TrialGeometry trial_;
@@ -313,9 +325,10 @@ class Patient {
 
 }  // namespace
 
-arm::ArmPose true_pose(const sim::ArmTruth& truth, bool tracking) {
+arm::ArmPose true_pose(const sim::ArmTruth& truth, bool tracking, arm::TrackingMode mode) {
   arm::ArmPose p;
   p.t = truth.t;
+  p.mode = mode;
   p.upper_arm = truth.upper_arm;
   p.forearm = truth.forearm;
   p.elbow = truth.elbow;
@@ -331,10 +344,16 @@ arm::ArmPose true_pose(const sim::ArmTruth& truth, bool tracking) {
 TrainingSessionTruth simulate_training_session(sim::ArmSessionParams arm,
                                                const TrainingPatientParams& params) {
   arm.blocks = 0;
+  arm.start = params.table_top ? sim::ArmStart::kTableTop : sim::ArmStart::kNposeElbowShoulder;
   auto session = std::make_shared<sim::ArmSession>(arm);
   TrainingSessionTruth out;
   out.workspace =
-      train::Workspace::free_space(session->upper_arm_length(), session->forearm_length());
+      params.table_top
+          ? train::Workspace::table_top(session->upper_arm_length(), session->forearm_length(),
+                                        session->description().elbow_pivot_m)
+          : train::Workspace::free_space(session->upper_arm_length(), session->forearm_length());
+  const arm::TrackingMode mode =
+      params.table_top ? arm::TrackingMode::kTableTop : arm::TrackingMode::kFreeSpace;
   // The protocol's last block is its closing rest; the tracker completes its calibration in it.
   out.tracking_from_s = session->blocks().back().t1;
   train::TrainingEngine engine(params.plan, out.workspace, params.engine_seed);
@@ -346,7 +365,7 @@ TrainingSessionTruth simulate_training_session(sim::ArmSessionParams arm,
     t = static_cast<double>(k) * period;
     if (engine.done() && t > session->last_key_time() + kTail) break;
     if (t > 3600.0) throw std::logic_error("training patient: the plan did not finish in an hour");
-    const arm::ArmPose pose = true_pose(session->truth(t), t >= out.tracking_from_s);
+    const arm::ArmPose pose = true_pose(session->truth(t), t >= out.tracking_from_s, mode);
     const std::vector<train::TrialEvent>& events = engine.update(pose);
     patient.react(t, events, engine);
   }
@@ -360,13 +379,16 @@ TrainingSessionTruth simulate_training_session(sim::ArmSessionParams arm,
 
 namespace {
 
-std::unique_ptr<sim::Scenario> make_training_session(const sim::ScenarioOptions& options) {
+std::unique_ptr<sim::Scenario> make_training_session(const sim::ScenarioOptions& options,
+                                                     bool table_top) {
   if (options.seconds > 0)
-    throw UsageError("training-session lasts as long as its plan takes; --seconds does not apply");
+    throw UsageError(std::string(table_top ? "training-session-table" : "training-session") +
+                     " lasts as long as its plan takes; --seconds does not apply");
   sim::ArmSessionParams arm;
   arm.seed = options.seed;
   arm.rate_hz = options.profile.sample_rate_hz;
   TrainingPatientParams p;
+  p.table_top = table_top;
   p.engine_seed = options.seed;
   // The board's period, as simulate/run_scenario sets it: the engine sees the poses at the times
   // of the recording's samples.
@@ -393,7 +415,14 @@ void register_training_scenarios() {
          "two-segment arm (upper_arm, forearm IMUs + hook cable): npose-elbow-shoulder start, "
          "then the default training plan performed against the exercise engine (with a "
          "timeout, a too-narrow opening and a drop); plan.json, truth_trials.csv",
-         0.0, make_training_session});
+         0.0, [](const sim::ScenarioOptions& o) { return make_training_session(o, false); }});
+    sim::register_scenario(
+        {"training-session-table",
+         "one-IMU board (forearm IMU + hook cable), elbow resting on a pivot: table-top start, "
+         "then the default plan's table-top exercises (reach on the table, open-to-width, "
+         "grasp-and-place, blocks, elbow-flexion range) with the same deliberate failures; "
+         "plan.json, truth_trials.csv",
+         0.0, [](const sim::ScenarioOptions& o) { return make_training_session(o, true); }});
   });
 }
 

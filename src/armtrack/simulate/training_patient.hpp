@@ -30,11 +30,14 @@ struct TrainingPatientParams {
   /// Fail on purpose: the 4th reach (no movement: timeout), the 2nd open-to-width (opened far
   /// too narrow: timeout), the 2nd grasp-and-place (opens wide while carrying: drop).
   bool deliberate_failures = true;
+  /// One-IMU board: the `table-top` start protocol and the table-top workspace, the elbow on the
+  /// pivot of sim's table-top posture (scenario `training-session-table`).
+  bool table_top = false;
 };
 
 struct TrainingSessionTruth {
   std::shared_ptr<const sim::ArmSession> session;  ///< start protocol + the training, complete
-  train::Workspace workspace;                      ///< free-space, from the session's lengths
+  train::Workspace workspace;  ///< free-space or table-top, from the session's lengths (and pivot)
   double tracking_from_s = 0.0;  ///< true poses count as calibrated from here (protocol end)
   std::vector<train::TrialResult> trials;  ///< the engine on the true poses
   bool plan_complete = false;              ///< the engine reported session_end
@@ -49,9 +52,10 @@ TrainingSessionTruth simulate_training_session(sim::ArmSessionParams arm,
 /// The true state as an ArmPose: segment orientations, elbow, hook tip and opening, ISB joint
 /// angles (arm::joint_angles of the true segments), at_rest = no joint moving; calibration
 /// kTracking when `tracking`, else kHoldStill.
-arm::ArmPose true_pose(const sim::ArmTruth& truth, bool tracking);
+arm::ArmPose true_pose(const sim::ArmTruth& truth, bool tracking,
+                       arm::TrackingMode mode = arm::TrackingMode::kFreeSpace);
 
-/// Adds `training-session` to sim's scenario registry (idempotent). run_scenario calls it; call
+/// Adds `training-session` and `training-session-table` to sim's scenario registry (idempotent). run_scenario calls it; call
 /// it before sim::list_scenarios() / make_scenario() elsewhere.
 void register_training_scenarios();
 

@@ -34,8 +34,7 @@ Workspace Workspace::free_space(double upper_arm_m, double forearm_m, bool left_
 }
 
 Vec3 Workspace::default_pivot(double upper_arm_m) {
-  const double a = deg_to_rad(20.0);
-  return upper_arm_m * Vec3(0.0, std::sin(a), -std::cos(a));
+  return arm::ArmConfig::default_elbow_pivot(upper_arm_m);
 }
 
 Workspace Workspace::table_top(double upper_arm_m, double forearm_m, std::optional<Vec3> pivot,
@@ -96,7 +95,8 @@ nlohmann::json Workspace::to_json() const {
 
 Workspace workspace_from_config(const arm::ArmConfig& config, WorkspaceMode mode) {
   return mode == WorkspaceMode::kTableTop
-             ? Workspace::table_top(config.upper_arm.length_m, config.forearm.length_m)
+             ? Workspace::table_top(config.upper_arm.length_m, config.forearm.length_m,
+                                    config.elbow_pivot())
              : Workspace::free_space(config.upper_arm.length_m, config.forearm.length_m);
 }
 

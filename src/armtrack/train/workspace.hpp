@@ -77,7 +77,8 @@ class Workspace {
   double table_span_ = 0.0;
 };
 
-/// The workspace of an arm.json's segment lengths in `mode` (table-top: default pivot).
+/// The workspace of an arm.json's segment lengths in `mode` (table-top: about its elbow pivot,
+/// ArmConfig::elbow_pivot()).
 Workspace workspace_from_config(const arm::ArmConfig& config, WorkspaceMode mode);
 
 std::string_view workspace_mode_name(WorkspaceMode mode);
