@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "allan_bench_data.hpp"
 #include "armtrack/noise/allan.hpp"
 
 namespace {
@@ -17,20 +18,7 @@ constexpr DevType kTypes[] = {DevType::adev, DevType::oadev, DevType::mdev,  Dev
                               DevType::hdev, DevType::ohdev, DevType::totdev};
 constexpr const char* kSets[] = {"octave", "decade", "all"};
 
-std::vector<double> mixed_noise(std::size_t n) {
-  std::mt19937_64 rng(2026);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<double> y(n);
-  double walk = 0.0;
-  double w_prev = g(rng);
-  for (std::size_t i = 0; i < n; ++i) {
-    walk += 2e-3 * g(rng);
-    const double w = g(rng);
-    y[i] = g(rng) + walk + 0.3 * (w - w_prev);
-    w_prev = w;
-  }
-  return y;
-}
+using armtrack::bench::mixed_noise;
 
 void BM_Sets(benchmark::State& state) {
   const DevType dev = kTypes[state.range(0)];

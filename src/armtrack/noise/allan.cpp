@@ -6,6 +6,7 @@
 #include <limits>
 #include <thread>
 
+#include "armtrack/noise/allan_cost_model.hpp"
 #include "armtrack/noise/edf.hpp"
 #include "armtrack/noise/fast_oadev.hpp"
 #include "armtrack/noise/fast_totdev.hpp"
@@ -181,10 +182,11 @@ Variance modified_var(DevType dev, std::span<const long double> P, std::size_t m
 
 // The prefix sums again, as double residuals about a quadratic in j (third differences cancel
 // a quadratic exactly), so the O(N) sum per factor runs in double arithmetic rather than long
-// double (docs/noise-and-calibration.md, 'Exactness'). rmax bounds the rounding per term.
+// double (docs/noise-and-calibration.md, 'Exactness'). rmax bounds the rounding per term. Rlo
+// holds what the double R drops of the long double residual (R + Rlo is it to ~ε²).
 struct ModPrefix {
   std::vector<long double> P;
-  std::vector<double> R;
+  std::vector<double> R, Rlo;
   double rmax = 0.0;
 };
 
@@ -207,12 +209,58 @@ ModPrefix mod_prefix(std::span<const double> x) {
     }
   for (int k = 0; k < 3; ++k) c[k] = w[k] > 0 ? c[k] / w[k] : 0.0L;
   mp.R.resize(n);
+  mp.Rlo.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     const long double q = c[0] + c[1] * basis(j, 1) + c[2] * basis(j, 2);
-    mp.R[j] = static_cast<double>(mp.P[j] - q);
+    const long double r = mp.P[j] - q;
+    mp.R[j] = static_cast<double>(r);
+    mp.Rlo[j] = static_cast<double>(r - mp.R[j]);
     mp.rmax = std::max(mp.rmax, std::abs(mp.R[j]));
   }
   return mp;
+}
+
+// The double sum's guard: each term is off by at most ~8ε·rmax; the double result is kept only
+// where that is below 1e-10 of the rms term.
+bool double_sum_precise(const ModPrefix& mp, double s, std::size_t n) {
+  const double rms = std::sqrt(s / static_cast<double>(n));
+  return 8.0 * std::numeric_limits<double>::epsilon() * mp.rmax < 1e-10 * rms;
+}
+
+// MVAR where the double sum may fail its guard: one pass gives that sum (the same terms in the
+// same order as the double pass, so the same result where the guard holds) and the sum with the
+// residuals in double-double (R + Rlo), whose rounding of term v_j is at most e_j = 4ε·I_j with
+// I_j = |R(j+3m) − R(j)| + 3·|R(j+2m) − R(j+m)| (local sums of the phase), not 8ε·rmax.
+// Independent roundings move Σv² by about 2·√Σ(v_j·e_j)² (the typical-rounding estimate the FFT
+// guards use too); where that is not below 1e-10·Σv² either, the factor is redone in long double.
+Variance modified_var_dd(DevType dev, const ModPrefix& mp, std::size_t m, double tau) {
+  const std::size_t n = mp.R.size() - 3 * m;
+  const double* H = mp.R.data();
+  const double* L = mp.Rlo.data();
+  double sh[4] = {0.0, 0.0, 0.0, 0.0};
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  double si[4] = {0.0, 0.0, 0.0, 0.0};
+  auto add = [&](std::size_t j, std::size_t u) {
+    const double a = H[j + 3 * m] - H[j];
+    const double b = H[j + 2 * m] - H[j + m];
+    const double hi = a - 3.0 * b;
+    const double v = hi + ((L[j + 3 * m] - L[j]) - 3.0 * (L[j + 2 * m] - L[j + m]));
+    const double i = std::abs(a) + 3.0 * std::abs(b);
+    sh[u] += hi * hi;
+    s[u] += v * v;
+    si[u] += (v * i) * (v * i);
+  };
+  std::size_t j = 0;
+  for (; j + 4 <= n; j += 4)
+    for (std::size_t u = 0; u < 4; ++u) add(j + u, u);
+  for (; j < n; ++j) add(j, 0);
+  const double sum_hi = (sh[0] + sh[1]) + (sh[2] + sh[3]);
+  if (double_sum_precise(mp, sum_hi, n)) return modified_from_sum(dev, sum_hi, m, tau, n);
+  const double sum = (s[0] + s[1]) + (s[2] + s[3]);
+  const double sum_i = (si[0] + si[1]) + (si[2] + si[3]);
+  if (!(8.0 * std::numeric_limits<double>::epsilon() * std::sqrt(sum_i) < 1e-10 * sum))
+    return modified_var(dev, std::span<const long double>(mp.P), m, tau);
+  return modified_from_sum(dev, sum, m, tau, n);
 }
 
 Variance modified_var(DevType dev, const ModPrefix& mp, std::size_t m, double tau) {
@@ -220,13 +268,17 @@ Variance modified_var(DevType dev, const ModPrefix& mp, std::size_t m, double ta
   if (N < 3 * m + 1) return {0.0, 0};
   const std::size_t n = N - 3 * m + 1;
   const double* R = mp.R.data();
-  const double s = sum_of_squares(
-      n, [&](std::size_t j) { return (R[j + 3 * m] - R[j]) - 3.0 * (R[j + 2 * m] - R[j + m]); });
-  // Each term is off by at most ~8ε·rmax; keep the double result only where that is below 1e-10
-  // of the rms term, else redo the factor in long double.
-  const double rms = std::sqrt(s / static_cast<double>(n));
-  if (!(8.0 * std::numeric_limits<double>::epsilon() * mp.rmax < 1e-10 * rms))
-    return modified_var(dev, mp.P, m, tau);
+  auto term = [&](std::size_t j) { return (R[j + 3 * m] - R[j]) - 3.0 * (R[j + 2 * m] - R[j + m]); };
+  // The guard judged on every 61st term first: where it clearly holds, the double pass alone;
+  // else the pass that also carries the double-double sum.
+  double sample = 0.0;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < n; k += 61, ++count) sample += term(k) * term(k);
+  if (!double_sum_precise(mp, 0.25 * sample * static_cast<double>(n) / static_cast<double>(count),
+                          n))
+    return modified_var_dd(dev, mp, m, tau);
+  const double s = sum_of_squares(n, term);
+  if (!double_sum_precise(mp, s, n)) return modified_var_dd(dev, mp, m, tau);
   return modified_from_sum(dev, s, m, tau, n);
 }
 
@@ -345,9 +397,6 @@ double equivalent_dof(DevType dev, int alpha, std::size_t m, std::size_t n_phase
 
 namespace {
 
-// From this many factors on, oadev, ohdev, mdev, tdev and totdev go through FFT formulations.
-constexpr std::size_t kManyFactors = 32;
-
 // The raw estimator with the phase prefix sums shared across factors (mdev/tdev).
 Variance raw_variance(DevType dev, std::span<const double> phase, const ModPrefix& prefix,
                       std::size_t m, double tau0) {
@@ -368,18 +417,18 @@ std::vector<AllanPoint> analyse(std::span<const double> data, const AllanOptions
   }
   ModPrefix prefix;
   if (opt.dev == DevType::mdev || opt.dev == DevType::tdev) prefix = mod_prefix(phase);
-  // Many factors: the sums from FFT products (fast_totdev.hpp, fast_oadev.hpp);
-  // the factors they leave to direct summation are done by the workers below.
+  // Where the cost model finds them cheaper than a direct sum per factor: the sums from FFT
+  // products (fast_totdev.hpp, fast_oadev.hpp); the factors they leave to direct summation are
+  // done by the workers below.
+  const bool by_fft = cost::prefer_fft(opt.dev, phase.size(), factors, opt.threads);
   std::vector<std::optional<Variance>> fft;
-  if (opt.dev == DevType::totdev && factors.size() >= kManyFactors)
-    fft = totvar_many_fft(phase, tau0, factors);
-  if (opt.dev == DevType::oadev && factors.size() >= kManyFactors)
-    fft = oavar_all_fft(phase, tau0, factors);
+  if (opt.dev == DevType::totdev && by_fft) fft = totvar_many_fft(phase, tau0, factors);
+  if (opt.dev == DevType::oadev && by_fft) fft = oavar_all_fft(phase, tau0, factors);
   // OHVAR and MVAR are sums of squared third differences: of the phase, and of its prefix sums
   // (their residuals about a quadratic, which third differences cancel).
   const bool third =
       opt.dev == DevType::ohdev || opt.dev == DevType::mdev || opt.dev == DevType::tdev;
-  if (third && factors.size() >= kManyFactors) {
+  if (third && by_fft) {
     const auto sums =
         third_difference_sums(opt.dev == DevType::ohdev ? std::span<const double>(phase)
                                                         : std::span<const double>(prefix.R),

@@ -2,8 +2,10 @@
 
 #include <fftw3.h>
 
+#include "armtrack/noise/allan_cost_model.hpp"
 #include "armtrack/noise/fftw_util.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -269,26 +271,32 @@ double dot(const double* a, const double* b, std::size_t n) {
   return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
-// G[m] = Σ_{j < c·m} x_j·x_{j+d·m} for m ≤ mmax ((c + d)·mmax ≤ x.size() assumed). Blocks [a, b)
-// of j with b ≤ c·m count whole: their cross-correlation with x at every needed lag from one FFT
-// (or directly for short blocks); the rest, j ∈ [b*, c·m) with b* the last block end ≤ c·m, is
-// summed directly (at most a fifth of c·m, blocks grow by 1.25). `err` accumulates the FFTs'
-// rounding bounds.
+// G_k = Σ_{j < c·m_k} x_j·x_{j+d·m_k} at ascending, distinct factors ms ((c + d)·max ≤ x.size()
+// assumed), all from one table: blocks [a, b) of j with b ≤ c·m count whole, their
+// cross-correlation with x at every needed lag from one FFT (or directly for short blocks); the
+// rest, j ∈ [b*, c·m) with b* the last block end ≤ c·m, is summed directly (at most a fifth of
+// c·m, blocks grow by 1.25). Only the requested factors are accumulated. `err` accumulates the
+// FFTs' rounding bounds.
 std::vector<double> partial_products(const std::vector<double>& x, std::size_t c, std::size_t d,
-                                     std::size_t mmax, double* err) {
+                                     std::span<const std::size_t> ms, double* err) {
   const std::size_t N = x.size();
-  std::vector<double> G(mmax + 1, 0.0);
-  std::vector<std::size_t> last_end(mmax + 1, 0);  // b* per m
+  const std::size_t K = ms.size();
+  std::vector<double> G(K, 0.0);
+  if (K == 0) return G;
+  std::vector<std::size_t> last_end(K, 0);  // b* per factor
+  const std::size_t mmax = ms.back();
   const std::size_t jmax = c * mmax;
   for (std::size_t a = 0; a < jmax;) {
-    const std::size_t b = std::min(jmax, std::max(a + 1, a + a / 4));
+    const std::size_t b = cost::next_block_end(a, jmax);
     const std::size_t m_lo = (b + c - 1) / c;  // first m with b ≤ c·m
+    const auto lo =
+        static_cast<std::size_t>(std::lower_bound(ms.begin(), ms.end(), m_lo) - ms.begin());
     const std::size_t len = b - a;
-    if (m_lo <= mmax) {
-      if (len <= 32) {
-        for (std::size_t m = m_lo; m <= mmax; ++m) G[m] += dot(&x[a], &x[a + d * m], len);
+    if (lo < K) {
+      if (len <= cost::kDirectBlock) {
+        for (std::size_t k = lo; k < K; ++k) G[k] += dot(&x[a], &x[a + d * ms[k]], len);
       } else {
-        const std::size_t lag_lo = d * m_lo;
+        const std::size_t lag_lo = d * ms[lo];
         const std::size_t lag_hi = d * mmax;
         const std::size_t vend = std::min(N, b + lag_hi);
         const std::span<const double> u(x.data() + a, len);
@@ -300,16 +308,60 @@ std::vector<double> partial_products(const std::vector<double>& x, std::size_t c
         for (double t : v) vv += t * t;
         *err += 10.0 * std::numeric_limits<double>::epsilon() *
                 std::log2(static_cast<double>(v.size() + C.size())) * std::sqrt(uu * vv);
-        for (std::size_t m = m_lo; m <= mmax; ++m) G[m] += C[d * m - lag_lo];
+        for (std::size_t k = lo; k < K; ++k) G[k] += C[d * ms[k] - lag_lo];
       }
-      for (std::size_t m = m_lo; m <= mmax; ++m) last_end[m] = b;
+      for (std::size_t k = lo; k < K; ++k) last_end[k] = b;
     }
     a = b;
   }
-  for (std::size_t m = 1; m <= mmax; ++m)
-    if (last_end[m] < c * m)
-      G[m] += dot(&x[last_end[m]], &x[last_end[m] + d * m], c * m - last_end[m]);
+  for (std::size_t k = 0; k < K; ++k)
+    if (last_end[k] < c * ms[k])
+      G[k] += dot(&x[last_end[k]], &x[last_end[k] + d * ms[k]], c * ms[k] - last_end[k]);
   return G;
+}
+
+// The end products G_k = Σ_{j < c·m_k} x_j·x_{j+d·m_k} at ascending, distinct factors ms as the
+// cost model plans them: the first plan.table factors from the block table, the others by direct
+// dots of c·m terms, each with its own rounding bound (≈ 2ε·√terms·√(Σu²·Σv²), the typical
+// growth of a running sum) in `err`. `sq(lo, count)` is Σ of x² over [lo, lo + count).
+struct EndProducts {
+  std::vector<double> G, err;
+};
+template <class RangeSq>
+EndProducts end_products(const std::vector<double>& x, std::size_t c, std::size_t d,
+                         std::span<const std::size_t> ms, RangeSq sq, double* table_err) {
+  const cost::EndPlan plan = cost::plan_end_products(ms, c, d, x.size());
+  EndProducts out;
+  out.G = partial_products(x, c, d, ms.first(plan.table), table_err);
+  out.G.resize(ms.size(), 0.0);
+  out.err.assign(ms.size(), 0.0);
+  for (std::size_t k = plan.table; k < ms.size(); ++k) {
+    const std::size_t len = c * ms[k];
+    out.G[k] = dot(x.data(), x.data() + d * ms[k], len);
+    out.err[k] = 2.0 * std::numeric_limits<double>::epsilon() *
+                 std::sqrt(static_cast<double>(len)) * std::sqrt(sq(0, len) * sq(d * ms[k], len));
+  }
+  return out;
+}
+
+// The valid factors (0 < m, order·m < n) ascending and distinct, and where each of `factors`
+// sits in that list (kNotValid: not valid).
+constexpr std::size_t kNotValid = static_cast<std::size_t>(-1);
+struct FactorIndex {
+  std::vector<std::size_t> ms, at;
+};
+FactorIndex index_factors(std::span<const std::size_t> factors, std::size_t order, std::size_t n) {
+  FactorIndex f;
+  for (std::size_t m : factors)
+    if (m > 0 && order * m < n) f.ms.push_back(m);
+  std::sort(f.ms.begin(), f.ms.end());
+  f.ms.erase(std::unique(f.ms.begin(), f.ms.end()), f.ms.end());
+  for (std::size_t m : factors) {
+    const auto it = std::lower_bound(f.ms.begin(), f.ms.end(), m);
+    f.at.push_back(it != f.ms.end() && *it == m ? static_cast<std::size_t>(it - f.ms.begin())
+                                                : kNotValid);
+  }
+  return f;
 }
 
 // x minus its least-squares line.
@@ -347,21 +399,25 @@ std::vector<std::optional<Variance>> oavar_all_fft(std::span<const double> phase
                                                    std::span<const std::size_t> factors) {
   const std::size_t N = phase.size();
   std::vector<std::optional<Variance>> out(factors.size());
-  const std::size_t mmax = largest_factor(factors, 2, N);
-  if (mmax == 0) return out;
-  EndSums e = end_sums(phase, 2 * mmax);
+  const FactorIndex fi = index_factors(factors, 2, N);
+  if (fi.ms.empty()) return out;
+  EndSums e = end_sums(phase, 2 * fi.ms.back());
   const std::vector<double>& R = e.R;
-  const std::vector<double> H = partial_products(e.x, 1, 1, mmax, &e.err);
+  auto sq = [&](std::size_t lo, std::size_t count) { return e.sq(lo, count); };
+  auto sq_rev = [&](std::size_t lo, std::size_t count) { return e.sq(N - lo - count, count); };
+  const EndProducts H = end_products(e.x, 1, 1, fi.ms, sq, &e.err);
   const std::vector<double> xr(e.x.rbegin(), e.x.rend());
-  const std::vector<double> T = partial_products(xr, 1, 1, mmax, &e.err);  // tails: x reversed
+  const EndProducts T = end_products(xr, 1, 1, fi.ms, sq_rev, &e.err);  // tails: x reversed
   // Weights: 4 on each of R(m), H, T, 2 on R(2m), the squares' prefix sums.
-  const double bound = 20.0 * e.err + 16.0 * std::numeric_limits<double>::epsilon() * e.Q[N];
+  const double base = 16.0 * std::numeric_limits<double>::epsilon() * e.Q[N];
   for (std::size_t k = 0; k < factors.size(); ++k) {
-    const std::size_t m = factors[k];
-    if (m == 0 || 2 * m >= N) continue;
+    const std::size_t i = fi.at[k];
+    if (i == kNotValid) continue;
+    const std::size_t m = fi.ms[i];
     const std::size_t L = N - 2 * m;
-    const double S = e.sq(0, L) + 4.0 * e.sq(m, L) + e.sq(2 * m, L) - 4.0 * (R[m] - T[m]) -
-                     4.0 * (R[m] - H[m]) + 2.0 * R[2 * m];
+    const double S = e.sq(0, L) + 4.0 * e.sq(m, L) + e.sq(2 * m, L) - 4.0 * (R[m] - T.G[i]) -
+                     4.0 * (R[m] - H.G[i]) + 2.0 * R[2 * m];
+    const double bound = 20.0 * (e.err + H.err[i] + T.err[i]) + base;
     if (!(S > 1e9 * bound)) continue;
     const double tau = static_cast<double>(m) * tau0;
     out[k] = Variance{S / (2.0 * tau * tau * static_cast<double>(L)), L};
@@ -373,41 +429,45 @@ std::vector<std::optional<double>> third_difference_sums(std::span<const double>
                                                          std::span<const std::size_t> factors) {
   const std::size_t N = seq.size();
   std::vector<std::optional<double>> out(factors.size());
-  const std::size_t mmax = largest_factor(factors, 3, N);
-  if (mmax == 0) return out;
-  EndSums e = end_sums(seq, 3 * mmax);
+  const FactorIndex fi = index_factors(factors, 3, N);
+  if (fi.ms.empty()) return out;
+  EndSums e = end_sums(seq, 3 * fi.ms.back());
   const std::vector<double>& R = e.R;
   const std::vector<double>& x = e.x;
+  auto sq = [&](std::size_t lo, std::size_t count) { return e.sq(lo, count); };
+  auto sq_rev = [&](std::size_t lo, std::size_t count) { return e.sq(N - lo - count, count); };
   // Head(len, lag) = Σ_{j<len} x_j x_{j+lag}; tails are heads of x reversed.
   const std::vector<double> xr(x.rbegin(), x.rend());
   // Six independent pieces: the ends are read on two threads.
   double err_r = 0.0;
-  std::vector<double> t11, t21, t12;
+  EndProducts t11, t21, t12;
   std::thread tails([&] {
-    t11 = partial_products(xr, 1, 1, mmax, &err_r);
-    t21 = partial_products(xr, 2, 1, mmax, &err_r);
-    t12 = partial_products(xr, 1, 2, mmax, &err_r);
+    t11 = end_products(xr, 1, 1, fi.ms, sq_rev, &err_r);
+    t21 = end_products(xr, 2, 1, fi.ms, sq_rev, &err_r);
+    t12 = end_products(xr, 1, 2, fi.ms, sq_rev, &err_r);
   });
-  const auto h11 = partial_products(x, 1, 1, mmax, &e.err);
-  const auto h21 = partial_products(x, 2, 1, mmax, &e.err);
-  const auto h12 = partial_products(x, 1, 2, mmax, &e.err);
+  const EndProducts h11 = end_products(x, 1, 1, fi.ms, sq, &e.err);
+  const EndProducts h21 = end_products(x, 2, 1, fi.ms, sq, &e.err);
+  const EndProducts h12 = end_products(x, 1, 2, fi.ms, sq, &e.err);
   tails.join();
-  const double bound =
-      50.0 * (e.err + err_r) + 40.0 * std::numeric_limits<double>::epsilon() * e.Q[N];
+  const double base = 40.0 * std::numeric_limits<double>::epsilon() * e.Q[N];
   for (std::size_t k = 0; k < factors.size(); ++k) {
-    const std::size_t m = factors[k];
-    if (m == 0 || 3 * m >= N) continue;
+    const std::size_t i = fi.at[k];
+    if (i == kNotValid) continue;
+    const std::size_t m = fi.ms[i];
     const std::size_t L = N - 3 * m;
     // Σ_{i<L} x_{i+am}·x_{i+bm} = R((b−a)m) − Head(am, (b−a)m) − Tail((3−b)m, (b−a)m).
-    const double p01 = R[m] - t21[m];
-    const double p02 = R[2 * m] - t12[m];
+    const double p01 = R[m] - t21.G[i];
+    const double p02 = R[2 * m] - t12.G[i];
     const double p03 = R[3 * m];
-    const double p12 = R[m] - h11[m] - t11[m];
-    const double p13 = R[2 * m] - h12[m];
-    const double p23 = R[m] - h21[m];
+    const double p12 = R[m] - h11.G[i] - t11.G[i];
+    const double p13 = R[2 * m] - h12.G[i];
+    const double p23 = R[m] - h21.G[i];
     // Coefficients −1, 3, −3, 1 at offsets 0, m, 2m, 3m.
     const double S = e.sq(0, L) + 9.0 * e.sq(m, L) + 9.0 * e.sq(2 * m, L) + e.sq(3 * m, L) +
                      2.0 * (-3.0 * p01 + 3.0 * p02 - p03 - 9.0 * p12 + 3.0 * p13 - 3.0 * p23);
+    const double own = t11.err[i] + t21.err[i] + t12.err[i] + h11.err[i] + h21.err[i] + h12.err[i];
+    const double bound = 50.0 * (e.err + err_r + own) + base;
     if (!(S > 1e9 * bound)) continue;
     out[k] = S;
   }
