@@ -6,7 +6,8 @@ reflected record) — timed on the data and factor files `bench_allan_cost --wri
 Written for this benchmark from allantools' published description, not copied from it.
 
 Usage: bench/allan_peer.py DIR [--devs oadev,mdev,...] [--max-per-set K]
-Prints one line per (file, set, dev): seconds of computation (reading the file excluded). Sets
+Prints one line per (file, set, dev): wall and CPU seconds of computation (phase conversion
+included, reading the file excluded); numpy runs these on one thread. Sets
 with more than K factors (default 2000) are timed on every k-th factor and scaled by k (marked
 "est."); the per-τ cost is the same O(N) pass whichever τ it is.
 Needs python3-numpy (Debian).
@@ -94,6 +95,7 @@ def time_set(x, rate, dev, factors, max_per_set):
     stride = max(1, -(-len(factors) // max_per_set))
     sample = factors[::stride]
     t0 = time.perf_counter()
+    c0 = time.process_time()
     if dev == "totdev":
         ext, _ = totdev_setup(x)
         for m in sample:
@@ -103,8 +105,9 @@ def time_set(x, rate, dev, factors, max_per_set):
         for m in sample:
             f(x, rate, m)
     dt = time.perf_counter() - t0
+    dc = time.process_time() - c0
     scale = len(factors) / len(sample)
-    return dt * scale, scale > 1.0
+    return dt * scale, dc * scale, scale > 1.0
 
 
 def main():
@@ -114,7 +117,7 @@ def main():
     ap.add_argument("--max-per-set", type=int, default=2000)
     ap.add_argument("--only", default="", help="substring a set file's name must contain")
     args = ap.parse_args()
-    print("file set dev factors seconds")
+    print("file set dev factors wall_s cpu_s")
     for yf in sorted(glob.glob(os.path.join(args.dir, "y_*.txt"))):
         n = os.path.basename(yf)[2:-4]
         sets = sorted(glob.glob(os.path.join(args.dir, f"af_{n}_*.txt")))
@@ -123,8 +126,10 @@ def main():
             continue
         y = np.loadtxt(yf)
         t0 = time.perf_counter()
+        c0 = time.process_time()
         x = phase_from_freq(y, 1.0)
         t_phase = time.perf_counter() - t0
+        c_phase = time.process_time() - c0
         for sf in sets:
             # af_N_SET_DEV.txt: the factors bench_allan_cost used for DEV on that set.
             set_name, dev = os.path.basename(sf)[len(f"af_{n}_"):-4].rsplit("_", 1)
@@ -134,9 +139,9 @@ def main():
             order = 3 if dev in ("ohdev", "hdev", "mdev", "tdev") else 2
             limit = len(x) - 1 if dev == "totdev" else (len(x) - 1) // order
             factors = [m for m in factors if 1 <= m <= limit]
-            dt, est = time_set(x, 1.0, dev, factors, args.max_per_set)
-            print(f"{n} {set_name} {dev} {len(factors)} {dt + t_phase:.3f}{' est.' if est else ''}",
-                  flush=True)
+            dt, dc, est = time_set(x, 1.0, dev, factors, args.max_per_set)
+            print(f"{n} {set_name} {dev} {len(factors)} {dt + t_phase:.3f} {dc + c_phase:.3f}"
+                  f"{' est.' if est else ''}", flush=True)
 
 
 if __name__ == "__main__":

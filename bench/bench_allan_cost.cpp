@@ -4,10 +4,13 @@
 // totdev. `--write DIR` also writes the data (y_N.txt) and the factor sets (af_N_SET_DEV.txt) for
 // bench/allan_peer.py. Results and commands: bench/README.md ("Allan cost model").
 //
-// Usage: bench_allan_cost [--write DIR] [--only SUBSTRING] [--devs oadev,mdev,...]
+// Usage: bench_allan_cost [--write DIR] [--only SUBSTRING] [--devs oadev,mdev,...] [--reps R]
+// (R runs per case, the least wall and CPU time reported: the machine is shared.)
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -64,6 +67,7 @@ void write_lines(const std::string& path, const auto& values) {
 
 int main(int argc, char** argv) {
   std::string dir, only, devs = "oadev,mdev,ohdev,hdev,tdev,totdev";
+  int reps = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--write" && i + 1 < argc) {
@@ -72,9 +76,12 @@ int main(int argc, char** argv) {
       only = argv[++i];
     } else if (a == "--devs" && i + 1 < argc) {
       devs = argv[++i];
+    } else if (a == "--reps" && i + 1 < argc) {
+      reps = std::max(1, std::atoi(argv[++i]));
     } else {
       std::fprintf(stderr,
-                   "usage: bench_allan_cost [--write DIR] [--only SUBSTRING] [--devs a,b,...]\n"
+                   "usage: bench_allan_cost [--write DIR] [--only SUBSTRING] [--devs a,b,...] "
+                   "[--reps R]\n"
                    "  times noise::analyse on the peer-comparison sets (bench/README.md)\n");
       return a == "--help" || a == "-h" ? 0 : 2;
     }
@@ -106,13 +113,18 @@ int main(int argc, char** argv) {
       AllanOptions opt;
       opt.dev = dev;
       opt.data = DataType::freq;
-      const double c0 = cpu_s();
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto pts = analyse(y, opt, factors);
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("%zu %s %s %zu %.3f %.3f\n", c.n, c.set.c_str(), dev_name(dev), pts.size(), wall,
-                  cpu_s() - c0);
+      double wall = 1e300;
+      double cpu = 1e300;
+      std::size_t points = 0;
+      for (int r = 0; r < reps; ++r) {
+        const double c0 = cpu_s();
+        const auto t0 = std::chrono::steady_clock::now();
+        points = analyse(y, opt, factors).size();
+        wall = std::min(
+            wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        cpu = std::min(cpu, cpu_s() - c0);
+      }
+      std::printf("%zu %s %s %zu %.3f %.3f\n", c.n, c.set.c_str(), dev_name(dev), points, wall, cpu);
       std::fflush(stdout);
     }
   }

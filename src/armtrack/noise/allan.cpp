@@ -98,9 +98,12 @@ std::vector<std::size_t> log_factors(std::size_t lo, std::size_t hi, std::size_t
 }
 
 std::vector<double> freq_to_phase(std::span<const double> freq, double tau0) {
-  std::vector<double> x(freq.size() + 1);
-  x[0] = 0.0;
-  for (std::size_t i = 0; i < freq.size(); ++i) x[i + 1] = x[i] + freq[i] * tau0;
+  // Appended rather than zero-filled first: on long records the fill was a pass of its own.
+  std::vector<double> x;
+  x.reserve(freq.size() + 1);
+  double acc = 0.0;
+  x.push_back(acc);
+  for (double f : freq) x.push_back(acc = acc + f * tau0);
   return x;
 }
 

@@ -53,28 +53,47 @@ std::vector<double>& averaged_freq(std::span<const double> phase, std::size_t m,
 
 double lag1_autocorrelation(std::span<const double> z) {
   const double n = static_cast<double>(z.size());
-  const double mean = std::accumulate(z.begin(), z.end(), 0.0) / n;
-  double num = 0.0;
-  double den = 0.0;
-  for (std::size_t i = 0; i < z.size(); ++i) {
+  // Four independent accumulators per sum (one running sum is bound by the addition latency; the
+  // long-record identifications at short τ are most of an analysis of the non-overlapping types).
+  const std::size_t len = z.size();
+  double sm[4] = {0.0, 0.0, 0.0, 0.0};
+  std::size_t i = 0;
+  for (; i + 4 <= len; i += 4)
+    for (std::size_t u = 0; u < 4; ++u) sm[u] += z[i + u];
+  for (; i < len; ++i) sm[0] += z[i];
+  const double mean = ((sm[0] + sm[1]) + (sm[2] + sm[3])) / n;
+  double num[4] = {0.0, 0.0, 0.0, 0.0};
+  double den[4] = {0.0, 0.0, 0.0, 0.0};
+  i = 0;
+  for (; i + 5 <= len; i += 4)  // i + u + 1 < len for every u
+    for (std::size_t u = 0; u < 4; ++u) {
+      const double a = z[i + u] - mean;
+      den[u] += a * a;
+      num[u] += a * (z[i + u + 1] - mean);
+    }
+  for (; i < len; ++i) {
     const double a = z[i] - mean;
-    den += a * a;
-    if (i + 1 < z.size()) num += a * (z[i + 1] - mean);
+    den[0] += a * a;
+    if (i + 1 < len) num[0] += a * (z[i + 1] - mean);
   }
-  if (den == 0.0) return 0.0;
-  return num / den * (n - 1.0) / n;
+  const double d = (den[0] + den[1]) + (den[2] + den[3]);
+  if (d == 0.0) return 0.0;
+  return ((num[0] + num[1]) + (num[2] + num[3])) / d * (n - 1.0) / n;
 }
 
 int acf_noise_exponent(std::span<const double> z_in, int dmax) {
+  // The input is read in place; a copy is made only once it has to be differenced.
   thread_local std::vector<double> z;
-  z.assign(z_in.begin(), z_in.end());
+  std::span<const double> cur = z_in;
   for (int d = 0;; ++d) {
-    const double r1 = lag1_autocorrelation(z);
+    const double r1 = lag1_autocorrelation(cur);
     const double delta = r1 / (1.0 + r1);
-    if (delta < 0.25 || d >= dmax || z.size() < 3)
+    if (delta < 0.25 || d >= dmax || cur.size() < 3)
       return -static_cast<int>(std::lround(2.0 * delta)) - 2 * d;
+    if (d == 0) z.assign(z_in.begin(), z_in.end());
     for (std::size_t i = 0; i + 1 < z.size(); ++i) z[i] = z[i + 1] - z[i];
     z.pop_back();
+    cur = z;
   }
 }
 
