@@ -7,6 +7,7 @@
 
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/offline/allan_analysis.hpp"
 #include "armtrack/offline/allan_charts.hpp"
 
@@ -73,6 +74,7 @@ int run_imu(const AllanArgs& a) {
 int run_allan(const AllanArgs& a) {
   if (!(a.rate > 0.0) && !a.imu) throw UsageError("--rate must be a positive sample rate in Hz");
   if (!a.af.empty() && !a.taus.empty()) throw UsageError("give either --af or --taus, not both");
+  check_outputs({{"--output", a.output}, {"--plot", a.plot}, {"--params", a.params}}, {a.input});
   if (a.imu) return run_imu(a);
   const auto dev = noise::parse_dev_type(a.dev);
   if (!dev) throw UsageError("--dev must be adev, oadev, mdev, hdev, ohdev, tdev or totdev");

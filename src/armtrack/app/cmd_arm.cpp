@@ -8,6 +8,7 @@
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/offline/arm_recording.hpp"
 
 namespace armtrack::app {
@@ -32,6 +33,9 @@ void apply_calibrations(const std::vector<std::string>& specs, arm::ArmConfig& c
 
 int run_arm(const std::string& input, const std::string& config_path, const std::string& output,
             bool joints, const std::vector<std::string>& calibrations) {
+  std::vector<std::filesystem::path> inputs{input, config_path};
+  for (const auto& spec : calibrations) inputs.emplace_back(spec.substr(spec.find('=') + 1));
+  check_outputs({{"--output", output}}, inputs);
   offline::ArmRecordingRun run;
   run.config = arm::read_arm_config(config_path);
   apply_calibrations(calibrations, run.config);

@@ -6,6 +6,7 @@
 #include "armtrack/app/command.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/offline/calibration_procedures.hpp"
 
 namespace armtrack::app {
@@ -18,7 +19,12 @@ struct CalArgs {
   double scale = 0.0, r_hook = 10.0, r_cable = 4.5;
 };
 
-offline::CalibrationStart start(const CalArgs& a) { return {a.inputs, a.update, a.device}; }
+offline::CalibrationStart start(const CalArgs& a) {
+  std::vector<std::filesystem::path> inputs(a.inputs.begin(), a.inputs.end());
+  inputs.emplace_back(a.update);
+  check_outputs({{"--output", a.output}}, inputs);
+  return {a.inputs, a.update, a.device};
+}
 
 void print_line(const std::string& line) { std::printf("%s\n", line.c_str()); }
 

@@ -5,6 +5,7 @@
 
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/io/recording.hpp"
 
 namespace armtrack::app {
@@ -13,8 +14,7 @@ namespace {
 int run_convert(const std::string& input, const std::string& output, bool salvage) {
   io::SessionPaths paths = io::session_paths(output);
   paths.log = input;
-  if (std::filesystem::path(input) == paths.csv || std::filesystem::path(input) == paths.txt)
-    throw UsageError("--output would overwrite --input");
+  check_outputs({{"--output", paths.csv}, {"--output", paths.txt}}, {input});
   io::SessionDecoder session(paths);
   const io::LogReadResult r = io::decode_raw_log(input, session);
   if (!r.tail_error.empty()) {

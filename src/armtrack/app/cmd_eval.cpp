@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/offline/broad_eval.hpp"
 
@@ -12,6 +13,7 @@ namespace {
 
 int run_eval_broad(const std::string& dir, const std::vector<std::string>& filters,
                    const std::string& mode, const std::string& output, unsigned decimate) {
+  check_outputs({{"--output", output}}, {dir});
   offline::BroadEvaluation eval;
   eval.dir = dir;
   eval.filters = filters;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/fusion/orientation_filter.hpp"
 #include "armtrack/offline/orient_recording.hpp"
 
@@ -12,6 +13,7 @@ namespace {
 
 int run_orient(const std::string& input, const std::string& output, const std::string& filter,
                bool no_mag, const std::string& noise_file, const std::string& calibration) {
+  check_outputs({{"--output", output}}, {input, noise_file, calibration});
   offline::OrientRecordingRun run;
   run.input = input;
   run.output = output;

@@ -4,12 +4,14 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/offline/sensor_report.hpp"
 
 namespace armtrack::app {
 namespace {
 
 int run_report(const std::string& input, const std::string& output, double rate) {
+  check_outputs({{"--output", output}}, {input});
   offline::write_sensor_report({input, output, rate}, [](std::size_t d, std::size_t t) {
     std::fprintf(stderr, "\rreport: allan %3zu%%%s", 100 * d / t, d == t ? "\n" : "");
   });

@@ -7,6 +7,7 @@
 
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/offline/rescore.hpp"
 
 namespace armtrack::app {
@@ -21,6 +22,7 @@ struct TrainOptions {
 };
 
 int run_train(const TrainOptions& o) {
+  check_outputs({{"--output", o.output}}, {o.input, o.config, o.plan});
   offline::RescoreRun run;
   run.input = o.input;
   run.config = o.config;

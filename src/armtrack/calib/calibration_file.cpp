@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/core/text_file.hpp"
 
 namespace armtrack::calib {
@@ -88,6 +89,7 @@ Calibration from_json(const std::string& text, const std::string& src) {
 }
 
 void save(const std::filesystem::path& path, const Calibration& cal) {
+  check_output_writable(path);
   const auto tmp = path.string() + ".partial";
   {
     std::ofstream out(tmp);

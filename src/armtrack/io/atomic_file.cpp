@@ -7,11 +7,13 @@
 #include <cstring>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 
 namespace armtrack::io {
 
 AtomicFile::AtomicFile(std::filesystem::path path, std::ios::openmode mode)
     : path_(std::move(path)) {
+  check_output_writable(path_);  // the rename would replace a device node, FIFO or folder
   tmp_ = path_;
   tmp_ += ".partial-" + std::to_string(::getpid());
   out_.open(tmp_, mode | std::ios::out | std::ios::trunc);
