@@ -216,6 +216,15 @@ TEST(Acquisition, EmulateRecordFiveSecondsThenATerminalClientThenConvert) {
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   EXPECT_NE(bad.output.find("CRC mismatch"), std::string::npos) << bad.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.csv"));
+  // --salvage: around the damaged record (resynchronised on the next valid one), exit 0, the
+  // skipped bytes named; the samples after the damage are kept.
+  const auto salvaged = run_armtrack("convert --salvage --input '" + (dir / "bad.atlog").string() +
+                                     "' --output '" + (dir / "bad").string() + "'");
+  EXPECT_EQ(salvaged.exit_code, 0) << salvaged.output;
+  EXPECT_NE(salvaged.output.find("bytes skipped"), std::string::npos) << salvaged.output;
+  const auto kept = armtrack::io::read_csv(dir / "bad.csv").rows();
+  EXPECT_LT(kept, csv.rows());
+  EXPECT_GT(kept, csv.rows() * 9 / 10);
 }
 
 TEST(Acquisition, PortThatDoesNotExist) {

@@ -105,9 +105,12 @@ TEST(RawLog, CorruptRecordIsReportedWithItsOffset) {
   io::LogReadResult res;
   std::vector<std::vector<std::uint8_t>> p;
   read_all(path, &res, &p);
-  EXPECT_NE(res.tail_error.find("CRC mismatch"), std::string::npos) << res.tail_error;
-  EXPECT_NE(res.tail_error.find(path.string() + ": offset "), std::string::npos);
-  EXPECT_LT(res.records, 6u);
+  // The damaged record is skipped, the reader resynchronises on the next one.
+  EXPECT_TRUE(res.tail_error.empty()) << res.tail_error;
+  EXPECT_NE(res.damage.find("CRC mismatch"), std::string::npos) << res.damage;
+  EXPECT_NE(res.damage.find(path.string() + ": offset "), std::string::npos);
+  EXPECT_EQ(res.damaged_regions, 1u);
+  EXPECT_EQ(res.records, 5u);  // of 6 (the empty config + 5 serial)
   // Not a log at all: one clear error.
   std::ofstream(dir / "x.atlog") << "hello";
   try {
@@ -188,4 +191,78 @@ TEST(SessionWriter, TwoImusOneRowPerCounterAndALostFrameLeftEmpty) {
   EXPECT_DOUBLE_EQ(csv.at(3, counter), 4);
   EXPECT_DOUBLE_EQ(csv.at(3, 0), 0.04);  // t of the sample that came
   EXPECT_TRUE(std::isnan(csv.at(3, up)));
+}
+
+namespace {
+
+// A log like `record` writes for 5 s: the config, stream start, then 482 frames, one serial
+// record each. Returns each record's file offset.
+std::vector<std::size_t> write_482_sample_log(const std::filesystem::path& path) {
+  {
+    io::RawLogWriter w(path);
+    w.config(config().to_json());
+    w.stream_start(0);
+    for (std::uint32_t i = 0; i < 482; ++i) w.serial(frames(i, 1), 1000u * i);
+  }
+  std::vector<std::size_t> offsets;
+  std::size_t p = 8;
+  io::read_raw_log(path, [&](const io::LogRecord& r) {
+    offsets.push_back(p);
+    p += 9 + r.payload.size() + (r.type == io::LogRecordType::kConfig ? 0 : 8);
+  });
+  return offsets;
+}
+
+std::uint64_t samples_in(const std::filesystem::path& log, io::LogReadResult* res) {
+  io::SessionDecoder s(io::session_paths(log.parent_path() / "out"));
+  *res = io::decode_raw_log(log, s);
+  return s.rows();
+}
+
+}  // namespace
+
+// The probe's case (issue 15): one flipped bit in the length field of sample record 100 of a
+// 482-sample log. Whether the length grows past the end of the file (it read as a cut-off tail:
+// 97 samples kept), grows within it or shrinks (CRC mismatch), the reader skips exactly that record
+// and keeps the other 481 samples, and reports the skipped bytes.
+TEST(RawLog, FlippedLengthBitSkipsOnlyThatRecord) {
+  armtrack::testing::TempDir dir;
+  const auto clean = dir / "clean.atlog";
+  const auto offsets = write_482_sample_log(clean);
+  ASSERT_EQ(offsets.size(), 3u + 482u);  // empty config, config, start, samples
+  io::LogReadResult ok;
+  ASSERT_EQ(samples_in(clean, &ok), 482u);
+  const std::size_t rec = offsets[3 + 100];
+  const std::size_t rec_size = offsets[3 + 101] - rec;
+  for (int bit : {2, 9, 17, 22, 30}) {  // length bits: small, larger, past the file, > 16 MiB
+    SCOPED_TRACE("bit " + std::to_string(bit));
+    const auto bad = dir / "bad.atlog";
+    std::filesystem::copy_file(clean, bad, std::filesystem::copy_options::overwrite_existing);
+    {
+      std::fstream f(bad, std::ios::in | std::ios::out | std::ios::binary);
+      f.seekg(static_cast<std::streamoff>(rec + static_cast<std::size_t>(bit / 8)));
+      const char c = static_cast<char>(f.get() ^ (1 << (bit % 8)));
+      f.seekp(static_cast<std::streamoff>(rec + static_cast<std::size_t>(bit / 8)));
+      f.put(c);
+    }
+    io::LogReadResult res;
+    EXPECT_EQ(samples_in(bad, &res), 481u) << res.damage << res.tail_error;
+    EXPECT_TRUE(res.tail_error.empty()) << res.tail_error;
+    EXPECT_EQ(res.records, ok.records - 1);
+    EXPECT_EQ(res.damaged_regions, 1u);
+    EXPECT_EQ(res.skipped_bytes, rec_size);
+    EXPECT_NE(res.damage.find("offset " + std::to_string(rec) + ": "), std::string::npos)
+        << res.damage;
+    EXPECT_NE(res.damage.find("skipped " + std::to_string(rec_size) + " bytes"),
+              std::string::npos)
+        << res.damage;
+  }
+  // A genuine cut inside the last record is still a cut-off tail, not damage.
+  const auto cut = dir / "cut.atlog";
+  std::filesystem::copy_file(clean, cut);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(clean) - 3);
+  io::LogReadResult res;
+  EXPECT_EQ(samples_in(cut, &res), 481u);
+  EXPECT_EQ(res.damaged_regions, 0u);
+  EXPECT_NE(res.tail_error.find("truncated"), std::string::npos) << res.tail_error;
 }

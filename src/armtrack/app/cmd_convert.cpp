@@ -17,6 +17,14 @@ int run_convert(const std::string& input, const std::string& output, bool salvag
   check_outputs({{"--output", paths.csv}, {"--output", paths.txt}}, {input});
   io::SessionDecoder session(paths);
   const io::LogReadResult r = io::decode_raw_log(input, session);
+  if (r.damaged_regions > 0) {
+    const std::string skipped = std::to_string(r.damaged_regions) + " damaged stretch(es), " +
+                                std::to_string(r.skipped_bytes) + " bytes skipped";
+    if (!salvage)
+      throw InputError(r.damage + " (" + skipped + "; --salvage converts around them)");
+    std::fprintf(stderr, "armtrack convert: warning: %s (%s)\n", r.damage.c_str(),
+                 skipped.c_str());
+  }
   if (!r.tail_error.empty()) {
     const bool truncated = r.tail_error.find("truncated") != std::string::npos;
     if (!truncated && !salvage)
@@ -39,8 +47,9 @@ const Registration reg{
       sub.add_option("--input", *input, "Raw log written by `armtrack record`")->required();
       sub.add_option("--output", *output, "Output stem: PATH.csv and PATH.txt")->required();
       sub.add_flag("--salvage", *salvage,
-                   "Convert up to a corrupt record instead of failing (a cut-off tail is always "
-                   "converted up to the cut, with a warning)");
+                   "Convert around damaged records (skipped up to the next valid one) and up to "
+                   "a corrupt tail instead of failing (a cut-off tail is always converted up to "
+                   "the cut, with a warning)");
       return [input, output, salvage] { return run_convert(*input, *output, *salvage); };
     }};
 

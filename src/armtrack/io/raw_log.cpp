@@ -97,6 +97,82 @@ void RawLogWriter::stream_start(std::uint64_t host_ns) {
   record(LogRecordType::kStreamStart, p);
 }
 
+namespace {
+
+// What sits at offset p of a log: a whole valid record, a record running past the end of the
+// file (a cut-off tail — or a damaged length), or damage.
+enum class At { kRecord, kTruncated, kDamaged };
+struct Parsed {
+  At at = At::kDamaged;
+  LogRecord rec{LogRecordType::kConfig, 0, {}};
+  std::size_t size = 0;  // header + payload
+  std::string what;
+};
+
+Parsed parse_record(const std::vector<std::uint8_t>& data, std::size_t p) {
+  Parsed r;
+  if (data.size() - p < 9) {
+    r.at = At::kTruncated;
+    r.what = "truncated record header (the recording was cut off)";
+    return r;
+  }
+  const auto len = static_cast<std::uint32_t>(get_le(&data[p], 4));
+  const auto crc = static_cast<std::uint32_t>(get_le(&data[p + 4], 4));
+  if (len > kMaxRecord) {
+    r.what = "bad record length " + std::to_string(len) + " (corrupt log)";
+    return r;
+  }
+  if (data.size() - p - 9 < len) {
+    r.at = At::kTruncated;
+    r.what = "truncated record (the recording was cut off)";
+    return r;
+  }
+  boost::crc_32_type c;
+  c.process_bytes(&data[p + 8], 1 + len);
+  if (c.checksum() != crc) {
+    r.what = "CRC mismatch (corrupt record)";
+    return r;
+  }
+  const std::uint8_t t = data[p + 8];
+  if (t < 1 || t > 3) {
+    r.what = "unknown record type " + std::to_string(t);
+    return r;
+  }
+  const auto type = static_cast<LogRecordType>(t);
+  const std::uint8_t* payload = &data[p + 9];
+  r.rec = LogRecord{type, 0, std::span(payload, len)};
+  if (type == LogRecordType::kSerial || type == LogRecordType::kStreamStart) {
+    if (len < 8) {
+      r.what = "short record";
+      return r;
+    }
+    r.rec.host_ns = get_le(payload, 8);
+    r.rec.payload = std::span(payload + 8, len - 8);
+  }
+  r.at = At::kRecord;
+  r.size = 9 + len;
+  return r;
+}
+
+// The next offset after `from` where a valid record starts (plausible type byte first, then the
+// length and the CRC), or data.size(). `budget` caps the bytes checksummed over the whole read, so
+// a crafted file cannot make the scan quadratic.
+std::size_t resynchronise(const std::vector<std::uint8_t>& data, std::size_t from,
+                          std::uint64_t& budget) {
+  for (std::size_t q = from; q + 9 <= data.size(); ++q) {
+    const std::uint8_t t = data[q + 8];
+    if (t < 1 || t > 3) continue;
+    const auto len = static_cast<std::uint32_t>(get_le(&data[q], 4));
+    if (len > kMaxRecord || data.size() - q - 9 < len) continue;
+    if (budget < len) return data.size();
+    budget -= len;
+    if (parse_record(data, q).at == At::kRecord) return q;
+  }
+  return data.size();
+}
+
+}  // namespace
+
 LogReadResult read_raw_log(const std::filesystem::path& path,
                            const std::function<void(const LogRecord&)>& on_record) {
   std::ifstream in(path, std::ios::binary);
@@ -107,50 +183,33 @@ LogReadResult read_raw_log(const std::filesystem::path& path,
   r.file_bytes = data.size();
   if (data.size() < sizeof kMagic || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
     throw InputError(path.string() + ": offset 0: not an armtrack raw log (bad magic)");
+  std::uint64_t budget = 32 * static_cast<std::uint64_t>(data.size()) + (1u << 20);
   std::size_t p = sizeof kMagic;
-  const auto fail = [&](const std::string& what) {
-    r.tail_error = path.string() + ": offset " + std::to_string(p) + ": " + what + "; read " +
+  while (p < data.size()) {
+    const Parsed rec = parse_record(data, p);
+    if (rec.at == At::kRecord) {
+      on_record(rec.rec);
+      ++r.records;
+      p += rec.size;
+      continue;
+    }
+    // Damage, or what looks like a cut-off tail: a valid record further on means the bytes in
+    // between are damaged (a flipped length bit reads as a cut-off); skip them and go on.
+    const std::size_t q = resynchronise(data, p + 1, budget);
+    if (q < data.size()) {
+      r.skipped_bytes += q - p;
+      ++r.damaged_regions;
+      if (r.damage.empty())
+        r.damage = path.string() + ": offset " + std::to_string(p) + ": " + rec.what +
+                   "; skipped " + std::to_string(q - p) + " bytes to the next valid record at " +
+                   "offset " + std::to_string(q);
+      p = q;
+      continue;
+    }
+    r.tail_error = path.string() + ": offset " + std::to_string(p) + ": " + rec.what + "; read " +
                    std::to_string(r.records) + " good records (" + std::to_string(p) + " of " +
                    std::to_string(data.size()) + " bytes)";
-  };
-  while (p < data.size()) {
-    if (data.size() - p < 9) {
-      fail("truncated record header (the recording was cut off)");
-      break;
-    }
-    const auto len = static_cast<std::uint32_t>(get_le(&data[p], 4));
-    const auto crc = static_cast<std::uint32_t>(get_le(&data[p + 4], 4));
-    if (len > kMaxRecord) {
-      fail("bad record length " + std::to_string(len) + " (corrupt log)");
-      break;
-    }
-    if (data.size() - p - 9 < len) {
-      fail("truncated record (the recording was cut off)");
-      break;
-    }
-    boost::crc_32_type c;
-    c.process_bytes(&data[p + 8], 1 + len);
-    if (c.checksum() != crc) {
-      fail("CRC mismatch (corrupt record)");
-      break;
-    }
-    const auto type = static_cast<LogRecordType>(data[p + 8]);
-    const std::uint8_t* payload = &data[p + 9];
-    LogRecord rec{type, 0, std::span(payload, len)};
-    if (type == LogRecordType::kSerial || type == LogRecordType::kStreamStart) {
-      if (len < 8) {
-        fail("short record");
-        break;
-      }
-      rec.host_ns = get_le(payload, 8);
-      rec.payload = std::span(payload + 8, len - 8);
-    } else if (type != LogRecordType::kConfig) {
-      fail("unknown record type " + std::to_string(data[p + 8]));
-      break;
-    }
-    on_record(rec);
-    ++r.records;
-    p += 9 + len;
+    break;
   }
   r.valid_bytes = p;
   return r;

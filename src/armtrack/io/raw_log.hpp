@@ -48,16 +48,24 @@ struct LogRecord {
 };
 
 struct LogReadResult {
-  std::uint64_t records = 0;
+  std::uint64_t records = 0;      ///< good records read
   std::uint64_t valid_bytes = 0;  ///< file offset where the good part ends
   std::uint64_t file_bytes = 0;
-  /// "" if the whole file read; else one line: "PATH: offset N: truncated record" / "CRC
-  /// mismatch" / "bad record length", with what was recovered.
+  /// "" if the whole file read; else one line: "PATH: offset N: truncated record" (a cut-off
+  /// tail) / "CRC mismatch" / "bad record length", with what was recovered.
   std::string tail_error;
+  /// Damage inside the log, skipped by resynchronising on the next valid record (magic-free:
+  /// plausible header + CRC): how many damaged stretches, their bytes, and the first one as one
+  /// line "PATH: offset N: what; skipped B bytes to the next valid record at offset M".
+  std::uint64_t damaged_regions = 0;
+  std::uint64_t skipped_bytes = 0;
+  std::string damage;
 };
 
-/// Reads every good record in order, stopping at the first damaged one (the tail). Throws
-/// InputError if the file cannot be opened or lacks the magic.
+/// Reads every good record in order. A damaged record with a valid one after it is skipped
+/// (resynchronising on the next record whose header and CRC are valid); damage with nothing valid
+/// after it ends the read (the tail). Throws InputError if the file cannot be opened or lacks
+/// the magic.
 LogReadResult read_raw_log(const std::filesystem::path& path,
                            const std::function<void(const LogRecord&)>& on_record);
 
