@@ -11,6 +11,7 @@
 
 #include "armtrack/app/board_options.hpp"
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/retention_options.hpp"
 #include "armtrack/io/session_recorder.hpp"
 
 namespace armtrack::app {
@@ -25,6 +26,7 @@ struct RecordOptions {
   std::string rn41_address;
   double timeout = 2.0;
   int reconnects = 3;
+  io::RetentionPolicy retention;  // off by default: --output may be any folder
 };
 
 std::vector<std::string> split_segments(const std::string& text, int imus) {
@@ -35,7 +37,11 @@ std::vector<std::string> split_segments(const std::string& text, int imus) {
   }
   std::stringstream in(text);
   std::string s;
-  while (std::getline(in, s, ',')) segs.push_back(s);
+  while (std::getline(in, s, ',')) {
+    if (!io::valid_segment_name(s))
+      throw UsageError("--segments: '" + s + "' is not a segment name (letters, digits, '_', '-')");
+    segs.push_back(s);
+  }
   if (static_cast<int>(segs.size()) != imus)
     throw UsageError("--segments needs one name per IMU (" + std::to_string(imus) + ")");
   return segs;
@@ -69,6 +75,7 @@ int run_record(const BoardOptions& board, const RecordOptions& o) {
 
   config.max_rows = max_rows == UINT64_MAX ? 0 : max_rows;
   io::SessionRecorder rec(as, paths, config, max_rows);
+  housekeep_recordings("record", paths.log.parent_path(), o.retention, paths.log);
   rec.on_event([](io::LinkState state, const std::string& msg) {
     if (state == io::LinkState::kReconnecting || state == io::LinkState::kStreaming)
       std::fprintf(stderr, "\narmtrack record: %s\n", msg.c_str());
@@ -127,6 +134,7 @@ const Registration reg{
       sub.add_option("--reconnects", o->reconnects,
                      "Reconnect attempts in a row before giving up (-1 = forever)")
           ->capture_default_str();
+      add_retention_options(sub, o->retention);
       return [board, o] { return run_record(*board, *o); };
     }};
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/retention_options.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/live/board_link.hpp"
 #include "armtrack/live/live_session.hpp"
@@ -37,6 +38,8 @@ struct LiveOptions {
   std::string token;
   std::string web;
   std::string record_dir;
+  // Home systems record every session: by default the oldest go once the folder passes 10 GB.
+  io::RetentionPolicy retention{0.0, 10000.0};
   std::string plan;          // --plan FILE; empty = train::default_plan()
   bool no_training = false;  // --no-training: tracking only
   std::string osc;           // host:port
@@ -97,6 +100,7 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
                  "build-tree binary the source tree's web/)");
   sub.add_option("--record-dir", o->record_dir,
                  "Folder of the session recordings (default ~/.local/share/armtrack/sessions)");
+  add_retention_options(sub, o->retention);
   sub.add_option("--plan", o->plan,
                  "Training plan (JSON, docs/training.md) of the first session (default: the "
                  "built-in plan; the viewer's API can replace it for the next start)");
@@ -209,6 +213,8 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   std::fprintf(stderr, "armtrack %s: session %s, device %s, recording %s\n", command,
                session.session_id().c_str(), session.device_path().c_str(),
                session.recording().string().c_str());
+  housekeep_recordings(command, session.recording().parent_path(), o.retention,
+                       session.recording());
   if (!live::is_loopback_address(o.listen)) {
     std::fprintf(
         stderr,

@@ -108,6 +108,8 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::s
     : file_(path), width_(columns.size()) {
   std::string header;
   for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i].find_first_of(",\"\r\n") != std::string::npos)
+      throw InputError(path.string() + ": column name with a comma, quote or line break");
     if (i) header += ',';
     header += columns[i];
   }

@@ -1,6 +1,7 @@
 #include "armtrack/io/recording.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "armtrack/core/error.hpp"
@@ -33,6 +34,30 @@ std::string SessionConfig::to_json() const {
   return j.dump();
 }
 
+bool valid_segment_name(const std::string& name) {
+  return name.size() <= 32 && std::all_of(name.begin(), name.end(), [](char ch) {
+           return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                  (ch >= '0' && ch <= '9') || ch == '_' || ch == '-';
+         });
+}
+
+namespace {
+// A name for an error message: control and non-ASCII bytes as \xNN.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (unsigned char ch : s) {
+    if (ch >= 0x20 && ch < 0x7f) {
+      out += static_cast<char>(ch);
+    } else {
+      char buf[5];
+      std::snprintf(buf, sizeof buf, "\\x%02X", ch);
+      out += buf;
+    }
+  }
+  return out.substr(0, 64);
+}
+}  // namespace
+
 SessionConfig SessionConfig::from_json(const std::string& text, const std::string& source) {
   try {
     const auto j = nlohmann::json::parse(text);
@@ -40,10 +65,14 @@ SessionConfig SessionConfig::from_json(const std::string& text, const std::strin
     if (!protocol::parse_format(j.at("format").get<std::string>(), c.wire.format) ||
         !protocol::parse_encoding(j.at("mode").get<std::string>(), c.wire.encoding))
       throw InputError(source + ": bad config record: unknown format or mode");
-    c.device.sample_period_us = j.at("sample_period_us").get<std::uint32_t>();
-    if (!protocol::parse_gyro_range(j.at("gyro_range_dps").get<int>(), c.device.gyro_range) ||
-        c.device.sample_period_us == 0)
-      throw InputError(source + ": bad config record: gyro range or sample period");
+    // Read signed: a negative period must be an error, not wrap to 4294967295 µs.
+    const auto period = j.at("sample_period_us").get<std::int64_t>();
+    if (period < 1 || period > kMaxSamplePeriodUs)
+      throw InputError(source + ": bad config record: sample_period_us " + std::to_string(period) +
+                       " outside 1.." + std::to_string(kMaxSamplePeriodUs));
+    c.device.sample_period_us = static_cast<std::uint32_t>(period);
+    if (!protocol::parse_gyro_range(j.at("gyro_range_dps").get<int>(), c.device.gyro_range))
+      throw InputError(source + ": bad config record: gyro range");
     c.imu_count = j.at("imus").get<int>();
     c.segments = j.at("segments").get<std::vector<std::string>>();
     c.port = j.value("port", "");
@@ -51,6 +80,10 @@ SessionConfig SessionConfig::from_json(const std::string& text, const std::strin
     if (c.imu_count < 1 || c.imu_count > protocol::kMaxSensors ||
         static_cast<int>(c.segments.size()) != c.imu_count)
       throw InputError(source + ": bad config record: imus/segments");
+    for (const auto& seg : c.segments)
+      if (!valid_segment_name(seg))
+        throw InputError(source + ": bad config record: segment name '" + printable(seg) +
+                         "' (letters, digits, '_' and '-', at most 32)");
     return c;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source + ": bad config record: " + e.what());

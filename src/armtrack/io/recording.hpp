@@ -27,6 +27,12 @@ struct SessionPaths {
 /// session → session.csv/.txt/.atlog (a known extension on `output` is stripped first).
 SessionPaths session_paths(const std::filesystem::path& output);
 
+/// Longest sample period a session accepts, µs (the board's slowest rate is 1 Hz).
+inline constexpr std::int64_t kMaxSamplePeriodUs = 1'000'000;
+/// A segment name (CSV column prefix): letters, digits, '_' and '-', at most 32; "" for a single
+/// IMU. Anything else (a comma, a newline) would break the CSV header.
+bool valid_segment_name(const std::string& name);
+
 /// What a session's files need to know about the device.
 struct SessionConfig {
   protocol::WireFormat wire;
