@@ -26,8 +26,8 @@ inline std::vector<double> white_and_walk_fm(std::size_t n, double mean, double 
   return y;
 }
 
-/// analyse() of frequency data `y` on the whole `all` set (the FFT formulations: ≥ 32 factors)
-/// against analyse() on `few` of its factors plus the last one (< 32 factors: the direct sums):
+/// analyse() of frequency data `y` on the whole `all` set (the cost model picks the FFT formulations)
+/// against analyse() on `few` of its factors plus the last one (the direct sums):
 /// the same n and σ (within 1e-9) at each of those factors, and where α is identified there
 /// (≥ 8 m-averages, not inherited from a different previous factor) the same α and upper bound.
 inline void expect_all_set_matches_direct(const std::vector<double>& y, const AllanOptions& opt,

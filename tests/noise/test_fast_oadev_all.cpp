@@ -70,8 +70,9 @@ TEST(FastOadevAll, RandomWalkFmLeavesShortFactorsToTheDirectSum) {
   EXPECT_GT(expect_all_factors_match(30000, 0.01, 22), 10u);
 }
 
-// analyse() switches to the FFT formulations (oadev, ohdev, mdev, tdev, totdev) from 32 factors
-// on; its results must equal those of the direct sums (fewer factors) at every shared factor.
+// analyse() takes the FFT formulations (oadev, ohdev, mdev, tdev, totdev) where the cost model
+// finds them cheaper (dense sets); its results must equal those of the direct sums (a few
+// factors) at every shared factor.
 TEST(FastOadevAll, AnalyseManyFactorsEqualsDirect) {
   const auto y = synth::white_and_walk_fm(20000, 0.0, 1.0, 0.003, 23);
   for (DevType dev :
