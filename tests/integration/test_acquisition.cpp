@@ -213,8 +213,12 @@ TEST(Acquisition, EmulateRecordFiveSecondsThenATerminalClientThenConvert) {
   }
   const auto bad = run_armtrack("convert --input '" + (dir / "bad.atlog").string() +
                                 "' --output '" + (dir / "bad").string() + "'");
+  // Exit 1 whether the two bytes hit a payload (CRC mismatch) or a header (bad or overlong
+  // length): the live recording's record layout varies from run to run.
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
-  EXPECT_NE(bad.output.find("CRC mismatch"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find((dir / "bad.atlog").string() + ": offset "), std::string::npos)
+      << bad.output;
+  EXPECT_NE(bad.output.find("1 damaged stretch(es)"), std::string::npos) << bad.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.csv"));
   // --salvage: around the damaged record (resynchronised on the next valid one), exit 0, the
   // skipped bytes named; the samples after the damage are kept.
