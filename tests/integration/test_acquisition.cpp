@@ -213,13 +213,22 @@ TEST(Acquisition, EmulateRecordFiveSecondsThenATerminalClientThenConvert) {
   }
   const auto bad = run_armtrack("convert --input '" + (dir / "bad.atlog").string() +
                                 "' --output '" + (dir / "bad").string() + "'");
+  // Exit 1 whether the two bytes hit a payload (CRC mismatch) or a header (bad or overlong
+  // length): the live recording's record layout varies from run to run.
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
-  // The two bytes land in a record's payload or CRC (CRC mismatch) or, depending on how long
-  // the recording came out, in its length field.
-  EXPECT_TRUE(bad.output.find("CRC mismatch") != std::string::npos ||
-              bad.output.find("bad record length") != std::string::npos)
+  EXPECT_NE(bad.output.find((dir / "bad.atlog").string() + ": offset "), std::string::npos)
       << bad.output;
+  EXPECT_NE(bad.output.find("1 damaged stretch(es)"), std::string::npos) << bad.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.csv"));
+  // --salvage: around the damaged record (resynchronised on the next valid one), exit 0, the
+  // skipped bytes named; the samples after the damage are kept.
+  const auto salvaged = run_armtrack("convert --salvage --input '" + (dir / "bad.atlog").string() +
+                                     "' --output '" + (dir / "bad").string() + "'");
+  EXPECT_EQ(salvaged.exit_code, 0) << salvaged.output;
+  EXPECT_NE(salvaged.output.find("bytes skipped"), std::string::npos) << salvaged.output;
+  const auto kept = armtrack::io::read_csv(dir / "bad.csv").rows();
+  EXPECT_LT(kept, csv.rows());
+  EXPECT_GT(kept, csv.rows() * 9 / 10);
 }
 
 TEST(Acquisition, PortThatDoesNotExist) {
