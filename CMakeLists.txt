@@ -15,6 +15,26 @@ option(ARMTRACK_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(ARMTRACK_BUILD_TESTS "Build the tests" ON)
 option(ARMTRACK_BUILD_BENCH "Build the benchmarks" ON)
 option(ARMTRACK_BUILD_EXAMPLES "Build the example programs (examples/)" ON)
+# Sanitizer and fuzzing builds (docs/testing.md; scripts/sanitize drives them): a separate build
+# tree with clang. ARMTRACK_SANITIZE = "address,undefined" or "thread"; ARMTRACK_FUZZ adds
+# libFuzzer coverage to every target and builds the fuzz targets in fuzz/.
+set(ARMTRACK_SANITIZE "" CACHE STRING "Sanitizers for every target (address,undefined | thread)")
+option(ARMTRACK_FUZZ "Build the libFuzzer targets (clang; fuzz/)" OFF)
+# ON: the build registers the sanitizer and fuzz runs as ctest tests (labels sanitize, fuzz),
+# each building its own clang tree (docs/testing.md). Off by default until their cost in CI has
+# been measured; scripts/sanitize runs them by hand.
+option(ARMTRACK_SANITIZER_TESTS "Register the sanitizer and fuzz runs as tests" OFF)
+if(ARMTRACK_SANITIZE)
+  add_compile_options(-fsanitize=${ARMTRACK_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${ARMTRACK_SANITIZE})
+endif()
+if(ARMTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ARMTRACK_FUZZ needs clang (CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # One place for the warning set; every armtrack target links this interface target.
 add_library(armtrack_warnings INTERFACE)
@@ -71,4 +91,7 @@ endif()
 if(ARMTRACK_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(ARMTRACK_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -63,3 +63,8 @@ set_tests_properties(Install.PrefixAndDebServeTheViewer PROPERTIES LABELS "integ
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt")
   add_subdirectory(browser)
 endif()
+# ASan+UBSan of the whole suite, TSan of the live tests, short libFuzzer runs (labels sanitize,
+# fuzz); not inside those sanitizer trees themselves.
+if(ARMTRACK_SANITIZER_TESTS AND NOT ARMTRACK_SANITIZE AND NOT ARMTRACK_FUZZ)
+  add_subdirectory(sanitizers)
+endif()
