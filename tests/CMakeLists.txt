@@ -38,8 +38,16 @@ armtrack_test(live unit armtrack::live)
 armtrack_test(train unit armtrack::train)
 armtrack_test(simulate unit armtrack::simulate)
 armtrack_test(offline unit armtrack::offline)
+# The session store's suite runs in one process (not one per test): one PostgreSQL server for the
+# whole binary (store/postgres_server.hpp), the same typed tests on SQLite and PostgreSQL.
+add_executable(test_store ${CMAKE_CURRENT_SOURCE_DIR}/store/test_session_store.cpp)
+target_link_libraries(test_store PRIVATE armtrack::store armtrack_testing GTest::gtest
+  GTest::gtest_main armtrack_warnings)
+add_test(NAME Store.SessionStoreOnSqliteAndPostgres COMMAND test_store)
+set_tests_properties(Store.SessionStoreOnSqliteAndPostgres PROPERTIES LABELS unit TIMEOUT 600)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
-armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline)
+armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline
+  armtrack::store)
 foreach(_t test_integration)
   if(TARGET ${_t})
     add_dependencies(${_t} armtrack)

@@ -77,7 +77,8 @@ TEST(Cli, EverySubcommandHasHelpAndRejectsUnknownFlags) {
   // The commands design.md and the README promise must all be there (so this test cannot pass on
   // an empty list).
   for (const char* name : {"allan", "arm", "calibrate", "convert", "demo", "emulate", "eval",
-                           "orient", "record", "report", "serve", "simulate"}) {
+                           "orient", "patient", "record", "report", "serve", "session",
+                           "simulate"}) {
     EXPECT_NE(std::find(subs.begin(), subs.end(), name), subs.end())
         << "missing subcommand " << name;
   }

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/store_options.hpp"
+#include "armtrack/app/store_recorder.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/live/board_link.hpp"
 #include "armtrack/live/live_session.hpp"
@@ -51,6 +53,8 @@ struct LiveOptions {
   bool open = false;
   double seconds = 0;             // stop after (tests); 0 = until Ctrl-C
   bool any_port_if_busy = false;  // demo: take a free port when --http-port's is in use
+  std::string patient;            // --patient CODE: record the training in the session store
+  std::string db;                 // --db
 };
 
 inline std::pair<std::string, std::uint16_t> parse_host_port(const std::string& text,
@@ -117,6 +121,7 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
       ->capture_default_str();
   sub.add_flag("--open", o->open, "Open the viewer in the default browser");
   sub.add_option("--seconds", o->seconds, "Stop after this many seconds (default: Ctrl-C)");
+  add_patient_option(sub, o->patient, o->db, "the training sessions and their trials");
 }
 
 /// Completes the session settings from the flags (throws UsageError on bad combinations).
@@ -189,6 +194,16 @@ using MakeBoard = std::function<std::unique_ptr<live::BoardLink>()>;
 /// on stdout.
 inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard& make_board) {
   finish_live_options(o);
+  // The patient's record: checked before anything starts, told about every trial as it ends.
+  std::unique_ptr<StoreRecorder> recorder;
+  if (!o.patient.empty()) {
+    if (o.no_training) throw UsageError("--patient records training: drop --no-training");
+    store::check_patient_code(o.patient);
+    recorder = std::make_unique<StoreRecorder>(db_location(o.db), o.patient, command);
+    o.session.observer = recorder.get();
+  } else if (!o.db.empty()) {
+    throw UsageError("--db needs --patient CODE");
+  }
   const std::unique_ptr<live::BoardLink> board = make_board();
   std::optional<live::LiveSession> session_holder;
   session_holder.emplace(o.session, *board);

@@ -103,7 +103,8 @@ void LiveSession::start() {
           if (Server* s = publish_to_.load())
             s->publish_event(std::make_shared<const std::string>(std::move(message)),
                              std::move(key));
-        });
+        },
+        settings_.observer);
     ps.training = training_.get();
   }
   ServerConfig server_config = settings_.server;
@@ -148,6 +149,10 @@ void LiveSession::start() {
   device_path_ = board_.open({period_us, acq.wire, acq.imu_count});
   board_open_ = true;
   acq.port = device_path_;
+  if (settings_.observer && training_) {
+    observer_running_ = true;
+    settings_.observer->run_started({recording_, arm::arm_config_json(arm_config), board_.name()});
+  }
   pipeline_ = std::make_unique<Pipeline>(ps, sinks);
   pipeline_->start();
   running_pipeline_ = pipeline_.get();
@@ -160,6 +165,10 @@ void LiveSession::stop() {
   board_open_ = false;
   if (server_) server_->stop();
   mqtt_.reset();
+  if (observer_running_) {
+    observer_running_ = false;
+    settings_.observer->run_stopped(training_->last_pose_s());
+  }
 }
 
 std::string LiveSession::viewer_url() const {

@@ -34,6 +34,9 @@ struct LiveSessionSettings {
   std::optional<std::uint64_t> training_seed;
   std::optional<OscSettings> osc;
   std::optional<MqttSettings> mqtt;
+  /// Told about the run and its training (a session store); may be null; must outlive the
+  /// session.
+  TrainingObserver* observer = nullptr;
 };
 
 class LiveSession {
@@ -70,6 +73,7 @@ class LiveSession {
   BoardLink& board_;
   std::string device_path_;
   bool board_open_ = false;
+  bool observer_running_ = false;  ///< run_started() was called, run_stopped() not yet
   std::string session_id_;
   std::filesystem::path recording_;
   int imu_count_ = 2;

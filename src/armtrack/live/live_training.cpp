@@ -1,6 +1,7 @@
 #include "armtrack/live/live_training.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "armtrack/live/frame.hpp"
 #include "armtrack/train/training_engine.hpp"
@@ -24,11 +25,13 @@ train::WorkspaceMode workspace_mode_for(const std::vector<std::string>& segments
 }
 
 LiveTraining::LiveTraining(train::TrainingPlan plan, train::Workspace workspace, std::uint64_t seed,
-                           Publish publish)
+                           Publish publish, TrainingObserver* observer)
     : next_plan_(std::move(plan)),
       workspace_(std::move(workspace)),
       seed_(seed),
-      publish_(std::move(publish)) {
+      publish_(std::move(publish)),
+      observer_(observer),
+      last_pose_s_(std::numeric_limits<double>::quiet_NaN()) {
   std::lock_guard lock(mutex_);
   new_engine();
 }
@@ -43,11 +46,15 @@ const std::vector<std::string_view>& LiveTraining::actions() {
 void LiveTraining::new_engine() {
   engine_ = std::make_unique<train::TrainingEngine>(next_plan_, workspace_, seed_);
   ++session_;
+  if (observer_)
+    observer_->session_started(session_, train::plan_to_json(next_plan_), workspace_.mode(), seed_,
+                               last_pose_s_);
   publish_geometry_if_changed();
 }
 
 nlohmann::json LiveTraining::update(const arm::ArmPose& pose) {
   std::lock_guard lock(mutex_);
+  last_pose_s_ = pose.t;
   publish_events(engine_->update(pose));
   publish_geometry_if_changed();
   json state = engine_->state_json();
@@ -67,7 +74,14 @@ void LiveTraining::announce() {
   publish_geometry_if_changed();
 }
 
+double LiveTraining::last_pose_s() const {
+  std::lock_guard lock(mutex_);
+  return last_pose_s_;
+}
+
 void LiveTraining::publish_events(const std::vector<train::TrialEvent>& events) {
+  if (observer_)
+    for (const train::TrialEvent& e : events) observer_->event(session_, e);
   if (!publish_) return;
   for (const train::TrialEvent& e : events) {
     const json msg = {
@@ -116,6 +130,7 @@ LiveTraining::ControlResult LiveTraining::control(std::string_view action) {
   } else {
     return {false, "unknown action"};
   }
+  if (observer_) observer_->control(session_, action, last_pose_s_);
   publish_geometry_if_changed();
   return {};
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "armtrack/arm/arm_pose.hpp"
+#include "armtrack/live/training_observer.hpp"
 #include "armtrack/train/plan.hpp"
 #include "armtrack/train/workspace.hpp"
 
@@ -36,9 +37,10 @@ class LiveTraining {
   using Publish = std::function<void(std::string message, std::string retain_key)>;
 
   /// Throws InputError when the plan does not fit the workspace (a shoulder movement on a
-  /// table-top board).
+  /// table-top board). `observer` (may be null; must outlive this) is told every session
+  /// start, event and control.
   LiveTraining(train::TrainingPlan plan, train::Workspace workspace, std::uint64_t seed,
-               Publish publish);
+               Publish publish, TrainingObserver* observer = nullptr);
   ~LiveTraining();
   LiveTraining(const LiveTraining&) = delete;
   LiveTraining& operator=(const LiveTraining&) = delete;
@@ -69,6 +71,9 @@ class LiveTraining {
   /// Publishes the current geometry message again (for a server that was not listening yet).
   void announce();
 
+  /// Pose time of the last pose update() had, s (NaN before the first).
+  double last_pose_s() const;
+
   /// Names of the controls control() accepts.
   static const std::vector<std::string_view>& actions();
 
@@ -82,6 +87,8 @@ class LiveTraining {
   train::Workspace workspace_;
   std::uint64_t seed_;
   Publish publish_;
+  TrainingObserver* observer_;
+  double last_pose_s_;
   std::unique_ptr<train::TrainingEngine> engine_;
   int session_ = 0;                    ///< 1 for the first session, +1 per start
   long long published_geometry_ = -1;  ///< session·10⁶ + trial of the last geometry message

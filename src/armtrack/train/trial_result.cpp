@@ -16,34 +16,32 @@ void append_number(std::string& out, double v) {
   out.append(buf, ec == std::errc() ? ptr : buf);
 }
 
-/// The metric columns after `success`, in order, with their members.
-struct MetricColumn {
-  std::string_view name;
-  double TrialResult::*member;
-};
-constexpr MetricColumn kMetrics[] = {
-    {"movement_time_s", &TrialResult::movement_time_s},
-    {"reach_s", &TrialResult::reach_s},
-    {"grasp_s", &TrialResult::grasp_s},
-    {"transport_s", &TrialResult::transport_s},
-    {"release_s", &TrialResult::release_s},
-    {"path_length_ratio", &TrialResult::path_length_ratio},
-    {"peak_speed_mps", &TrialResult::peak_speed_mps},
-    {"sparc", &TrialResult::sparc},
-    {"endpoint_error_m", &TrialResult::endpoint_error_m},
-    {"aperture_error_mm", &TrialResult::aperture_error_mm},
-    {"aperture_overshoot_mm", &TrialResult::aperture_overshoot_mm},
-    {"drops", &TrialResult::drops},
-    {"rom_deg", &TrialResult::rom_deg},
-    {"blocks_moved", &TrialResult::blocks_moved},
-};
-
 /// Counts are integers in JSON.
 bool is_count(std::string_view name) {
   return name == "drops" || name == "blocks_moved";
 }
 
 }  // namespace
+
+const std::vector<MetricColumn>& metric_columns() {
+  static const std::vector<MetricColumn> columns = {
+      {"movement_time_s", &TrialResult::movement_time_s},
+      {"reach_s", &TrialResult::reach_s},
+      {"grasp_s", &TrialResult::grasp_s},
+      {"transport_s", &TrialResult::transport_s},
+      {"release_s", &TrialResult::release_s},
+      {"path_length_ratio", &TrialResult::path_length_ratio},
+      {"peak_speed_mps", &TrialResult::peak_speed_mps},
+      {"sparc", &TrialResult::sparc},
+      {"endpoint_error_m", &TrialResult::endpoint_error_m},
+      {"aperture_error_mm", &TrialResult::aperture_error_mm},
+      {"aperture_overshoot_mm", &TrialResult::aperture_overshoot_mm},
+      {"drops", &TrialResult::drops},
+      {"rom_deg", &TrialResult::rom_deg},
+      {"blocks_moved", &TrialResult::blocks_moved},
+  };
+  return columns;
+}
 
 nlohmann::json number_or_null(double v) {
   return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
@@ -52,7 +50,7 @@ nlohmann::json number_or_null(double v) {
 const std::vector<std::string_view>& trial_csv_columns() {
   static const std::vector<std::string_view> columns = [] {
     std::vector<std::string_view> c = {"exercise", "level", "start_s", "end_s", "success"};
-    for (const auto& m : kMetrics) c.push_back(m.name);
+    for (const auto& m : metric_columns()) c.push_back(m.name);
     c.insert(c.end(), {"outcome", "movement", "trial"});
     return c;
   }();
@@ -75,7 +73,7 @@ std::string TrialResult::to_csv_row() const {
   out += ',';
   append_number(out, end_s);
   out += success ? ",1" : ",0";
-  for (const auto& m : kMetrics) {
+  for (const auto& m : metric_columns()) {
     out += ',';
     append_number(out, this->*(m.member));
   }
@@ -97,7 +95,7 @@ nlohmann::json TrialResult::to_json() const {
   j["end_s"] = end_s;
   j["success"] = success;
   j["outcome"] = outcome_name(outcome);
-  for (const auto& m : kMetrics) {
+  for (const auto& m : metric_columns()) {
     const double v = this->*(m.member);
     j[std::string(m.name)] = is_count(m.name) && !std::isnan(v)
                                  ? nlohmann::json(static_cast<long long>(v))

@@ -45,6 +45,14 @@ struct TrialResult {
   std::string to_csv_row() const;
 };
 
+/// A metric of TrialResult (a double, NaN where it does not apply) and its column name.
+struct MetricColumn {
+  std::string_view name;
+  double TrialResult::*member;
+};
+/// The metric columns, in the trials CSV's order (after `success`): movement_time_s … blocks_moved.
+const std::vector<MetricColumn>& metric_columns();
+
 /// Columns of the trials CSV: exercise, level, start_s, end_s, success, then the metrics, then
 /// outcome, movement and trial. The JSON keys of TrialResult::to_json are the same names.
 const std::vector<std::string_view>& trial_csv_columns();
