@@ -12,3 +12,8 @@ foreach(_src ${_benches})
 endforeach()
 # bench_live runs a live session on the emulated board, wired in as `armtrack demo` does it.
 target_sources(bench_live PRIVATE "${PROJECT_SOURCE_DIR}/src/armtrack/app/emulated_board.cpp")
+# bench_store: the session store; it starts a PostgreSQL server as the store's tests do.
+target_link_libraries(bench_store PRIVATE armtrack::store CLI11::CLI11)
+target_include_directories(bench_store PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+target_compile_definitions(bench_store PRIVATE ARMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ARMTRACK_EXE="$<TARGET_FILE:armtrack>")
