@@ -1,11 +1,15 @@
 // `armtrack eval broad DIR`: the orientation estimators' per-trial and mean total / heading /
-// inclination RMSE (degrees) on BROAD. See docs/orientation.md, 'Command line'.
+// inclination RMSE (degrees) on BROAD (docs/orientation.md, 'Command line'). `armtrack eval ring
+// DIR`: joint-rotation errors of the arm tracker and of independent filters on the RING dataset's
+// real recordings (docs/arm.md, 'Real recordings').
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/offline/broad_eval.hpp"
+#include "armtrack/offline/ring_eval.hpp"
 
 namespace armtrack::app {
 namespace {
@@ -53,8 +57,72 @@ int run_eval_broad(const std::string& dir, const std::vector<std::string>& filte
   return 0;
 }
 
+int run_eval_ring(const std::string& dir, const std::string& start, double warmup,
+                  const std::string& convert) {
+  offline::RingEvaluation eval;
+  eval.dir = dir;
+  eval.start = start;
+  eval.warmup_s = warmup;
+  eval.convert_dir = convert;
+  offline::RingEvaluationHooks hooks;
+  hooks.progress = [](const std::string& what) { std::fprintf(stderr, "\r%-60s", what.c_str()); };
+  hooks.interrupted = interrupted;
+  const offline::RingEvaluationResult res = offline::evaluate_ring(eval, hooks);
+  if (!res.completed) return 1;
+  std::fprintf(stderr, "\r%60s\r", "");
+  auto deg = [](double r) { return units::rad_to_deg(r); };
+  std::printf(
+      "RING joint-rotation error, degrees: RMS over t >= t0 of |angle of the forearm's rotation "
+      "relative to the upper arm since t0| tracked vs optical; hinge = joint-angle change error, "
+      "constant offset removed; t0 = %.0f s warm-up (or the tracker's calibration, if later)\n",
+      warmup);
+  std::printf("%-10s %-10s %-9s %-13s %8s %8s %6s %8s %6s\n", "trial", "pair", "attach", "method",
+              "joint", "hinge", "t0", "t_calib", "conf");
+  for (const auto& s : res.scores) {
+    if (!s.calibrated) {
+      std::printf("%-10s %-10s %-9s %-13s %s\n", s.trial.c_str(), s.pair.c_str(),
+                  s.attachment.c_str(), s.method.c_str(), "not calibrated");
+      continue;
+    }
+    if (s.method == "tracker")
+      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %8.1f %6.2f\n", s.trial.c_str(),
+                  s.pair.c_str(), s.attachment.c_str(), s.method.c_str(),
+                  deg(s.joint_rotation_rms), deg(s.hinge_rms), s.t0, s.calibrated_t, s.confidence);
+    else
+      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f\n", s.trial.c_str(), s.pair.c_str(),
+                  s.attachment.c_str(), s.method.c_str(), deg(s.joint_rotation_rms),
+                  deg(s.hinge_rms), s.t0);
+  }
+  std::vector<std::string> methods;
+  for (const auto& s : res.scores)
+    if (std::find(methods.begin(), methods.end(), s.method) == methods.end())
+      methods.push_back(s.method);
+  std::printf("\nMean over %zu trials x 3 pairs x 2 attachments\n%-13s %8s %8s %8s %s\n",
+              res.trials.size(), "method", "joint", "hinge", "t_calib", "calibrated");
+  for (const auto& m : methods) {
+    double j = 0, h = 0, tc = 0;
+    int n = 0, total = 0;
+    for (const auto& s : res.scores) {
+      if (s.method != m) continue;
+      ++total;
+      if (!s.calibrated) continue;
+      j += s.joint_rotation_rms;
+      h += s.hinge_rms;
+      tc += s.method == "tracker" ? s.calibrated_t : 0.0;
+      ++n;
+    }
+    if (n == 0) {
+      std::printf("%-13s %8s %8s %8s %d/%d\n", m.c_str(), "-", "-", "-", n, total);
+      continue;
+    }
+    std::printf("%-13s %8.2f %8.2f %8s %d/%d\n", m.c_str(), deg(j / n), deg(h / n),
+                m == "tracker" ? std::to_string(tc / n).substr(0, 5).c_str() : "-", n, total);
+  }
+  return 0;
+}
+
 const Registration reg{
-    "eval", "Evaluate orientation filters on a benchmark (BROAD)", [](CLI::App& sub) {
+    "eval", "Evaluate on a benchmark: orientation filters (BROAD), the arm tracker (RING)", [](CLI::App& sub) {
       auto dir = std::make_shared<std::string>();
       auto filters = std::make_shared<std::vector<std::string>>();
       auto mode = std::make_shared<std::string>("both");
@@ -72,8 +140,27 @@ const Registration reg{
                        "Evaluate at 1/N of the recorded rate (gyro averaged over N samples): "
                        "how the filters do on a slower IMU")
           ->check(CLI::Range(1u, 100u));
+      auto* ring = sub.add_subcommand(
+          "ring",
+          "RING dataset trials in DIR (real recordings, optical truth): the arm tracker vs "
+          "independent per-segment filters, joint-rotation error per pair and attachment");
+      auto ring_dir = std::make_shared<std::string>();
+      auto start = std::make_shared<std::string>("free-motion");
+      auto warmup = std::make_shared<double>(10.0);
+      auto convert = std::make_shared<std::string>();
+      ring->add_option("dir", *ring_dir, "Folder holding the trial folders (or one trial folder)")
+          ->required();
+      ring->add_option("--start", *start, "The tracker's start path (arm.json 'start')");
+      ring->add_option("--warmup", *warmup, "Seconds before scoring starts")
+          ->check(CLI::Range(0.0, 600.0));
+      ring->add_option("--convert", *convert,
+                       "Also write each pair's imu.csv, arm.json and optical.csv under this folder");
       sub.require_subcommand(1);
-      return [=]() -> int { return run_eval_broad(*dir, *filters, *mode, *output, *decimate); };
+      return [=]() -> int {
+        if (ring->parsed())
+          return run_eval_ring(*ring_dir, *start, *warmup, *convert);
+        return run_eval_broad(*dir, *filters, *mode, *output, *decimate);
+      };
     }};
 
 }  // namespace

@@ -42,6 +42,9 @@ struct ArmPose {
   double hook_open_mm = 0.0;          ///< hook opening, mm
   CalibrationState calibration = CalibrationState::kHoldStill;
   double calibration_progress = 0.0;  ///< 0..1 within the current calibration step
+  /// 0..1: how sure the start path is of the mountings and the relative heading (1 once the
+  /// scripted protocol is done; free motion: see docs/arm.md).
+  double calibration_confidence = 0.0;
   JointAngles joints{};               ///< joint angles of this pose
   bool at_rest = false;               ///< both segments still (gyro bias is being re-estimated)
 };

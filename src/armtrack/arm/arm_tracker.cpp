@@ -161,6 +161,7 @@ struct ArmTracker::Impl {
       step(s);
     }
     pose.calibration_progress = 1.0;
+    pose.calibration_confidence = 1.0;
     pose.upper_arm = (predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized();
     pose.forearm = (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized();
     pose.elbow = pose.upper_arm * Vec3(0, 0, -config.upper_arm.length_m);
