@@ -61,6 +61,23 @@ TEST(ArmRecording, WithoutTheStartProtocolReportsAllProgressAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
 }
 
+TEST(ArmRecording, FreeMotionWithoutMotionSaysSoAndWritesNothing) {
+  testing::TempDir dir;
+  write_still_arm_csv(dir / "still.csv", 3000);
+  arm::ArmConfig c = small_arm();
+  c.start = "free-motion";
+  ArmRecordingRun run{(dir / "still.csv").string(), c, "arm.json", (dir / "out.csv").string(),
+                      false};
+  try {
+    track_arm_recording(run);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not enough motion to calibrate"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
+}
+
 TEST(ArmRecording, WarnsWhenTheRecordingsRateDiffersFromTheConfig) {
   testing::TempDir dir;
   write_still_arm_csv(dir / "still.csv", 20);

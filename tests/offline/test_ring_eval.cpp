@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 
@@ -18,10 +19,13 @@ constexpr double kImuRate = 40.0, kOmcRate = 30.0;
 /// Segment k's orientation (segment → world) in a synthetic chain: seg1 turns slowly, each hinge
 /// k (x, y, z as in the dataset's model) swings with its own frequency.
 Quat chain_quat(int k, double t) {
-  Quat q = quat_about_z(0.4 * std::sin(0.3 * t)) * quat_from_rotvec(Vec3(0.3 * std::sin(0.5 * t), 0.2, 0));
-  const Vec3 axes[5] = {Vec3::Zero(), Vec3(0.2, 0.1, 0), Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
+  Quat q = quat_about_z(0.4 * std::sin(0.3 * t)) *
+           quat_from_rotvec(Vec3(0.3 * std::sin(0.5 * t), 0.2, 0));
+  const Vec3 axes[5] = {Vec3::Zero(), Vec3(0.2, 0.1, 0), Vec3::UnitX(), Vec3::UnitY(),
+                        Vec3::UnitZ()};
   for (int i = 1; i <= k; ++i)
-    q = q * quat_from_rotvec(axes[i] * (0.6 * std::sin((0.7 + 0.25 * i) * t) + (i == 1 ? 0.0 : 0.3)));
+    q = q *
+        quat_from_rotvec(axes[i] * (0.6 * std::sin((0.7 + 0.25 * i) * t) + (i == 1 ? 0.0 : 0.3)));
   return q.normalized();
 }
 
@@ -45,7 +49,8 @@ void write_trial(const std::filesystem::path& dir, double seconds) {
       const double t = i / kImuRate;
       for (int k = 0; k < 5; ++k) {
         const Quat q = chain_quat(k, t);
-        const Vec3 w = rotvec_from_quat(chain_quat(k, t - h).conjugate() * chain_quat(k, t + h)) / (2 * h);
+        const Vec3 w =
+            rotvec_from_quat(chain_quat(k, t - h).conjugate() * chain_quat(k, t + h)) / (2 * h);
         const Vec3 a = q.conjugate() * Vec3(0, 0, 9.81);
         f << (k == 0 ? "" : ",") << a.x() << "," << a.y() << "," << a.z() << "," << w.x() << ","
           << w.y() << "," << w.z() << ",0,0,0";
@@ -56,7 +61,8 @@ void write_trial(const std::filesystem::path& dir, double seconds) {
   std::ofstream f(dir / "omc.csv");
   f << "# sampling frequency: 30\n# units are seconds/meters/radians/a.u.\n";
   for (int k = 1; k <= 5; ++k)
-    for (const char* c : {"w", "x", "y", "z"}) f << (k == 1 && *c == 'w' ? "" : ",") << "seg" << k << "_quat_" << c;
+    for (const char* c : {"w", "x", "y", "z"})
+      f << (k == 1 && *c == 'w' ? "" : ",") << "seg" << k << "_quat_" << c;
   f << "\n";
   for (int i = 0; i < static_cast<int>(seconds * kOmcRate); ++i) {
     for (int k = 0; k < 5; ++k) {
@@ -175,6 +181,34 @@ TEST(RingEval, RunsEveryPairAndAttachmentWithTheBaselines) {
         evaluate_ring(bad);
       }(),
       UsageError);
+}
+
+TEST(RingEval, OnTheRealTrialsTheTrackerBeatsIndependentFilters) {
+  // The full dataset is not part of the repository (docs/arm.md, 'Real recordings').
+  const char* env = std::getenv("ARMTRACK_RING_DIR");
+  const std::filesystem::path dir =
+      env ? std::filesystem::path(env) : testing::fetched_data() / "ring";
+  if (!std::filesystem::is_directory(dir))
+    GTEST_SKIP() << "RING dataset not found at " << dir
+                 << " (set ARMTRACK_RING_DIR to the folder holding its trial folders)";
+  RingEvaluation eval;
+  eval.dir = dir;
+  eval.filters = {"armtrack"};
+  const RingEvaluationResult res = evaluate_ring(eval);
+  ASSERT_TRUE(res.completed);
+  double tracker = 0, baseline = 0;
+  int n = 0;
+  for (const RingScore& s : res.scores) {
+    if (s.method == "tracker") {
+      EXPECT_TRUE(s.calibrated) << s.trial << " " << s.pair << " " << s.attachment;
+      tracker += s.joint_rotation_rms;
+      ++n;
+    } else {
+      baseline += s.joint_rotation_rms;
+    }
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_LT(units::rad_to_deg(tracker / n), units::rad_to_deg(baseline / n) - 3.0);
 }
 
 }  // namespace

@@ -1,1 +1,1 @@
-armtrack_module(arm armtrack::calib armtrack::core nlohmann_json::nlohmann_json)
+armtrack_module(arm armtrack::fusion armtrack::calib armtrack::core nlohmann_json::nlohmann_json)

@@ -128,7 +128,7 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
     c.start = j["start"].get<std::string>();
   }
   if (!ArmConfig::known_protocol(c.start))
-    fail(source, "start: unknown protocol '" + c.start + "' (known: npose-elbow-shoulder)");
+    fail(source, "start: unknown protocol '" + c.start + "' (known: npose-elbow-shoulder, free-motion)");
   return c;
 }
 

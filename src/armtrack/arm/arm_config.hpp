@@ -39,7 +39,9 @@ struct ArmConfig {
   std::string start = "npose-elbow-shoulder";
 
   /// Start protocols this version understands.
-  static bool known_protocol(const std::string& name) { return name == "npose-elbow-shoulder"; }
+  static bool known_protocol(const std::string& name) {
+    return name == "npose-elbow-shoulder" || name == "free-motion";
+  }
 };
 
 /// Parses arm.json text. `source` names the file in error messages; sensor calibration files are

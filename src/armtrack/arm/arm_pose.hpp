@@ -12,6 +12,7 @@ enum class CalibrationState : std::uint8_t {
   kHoldStill,       ///< waiting for / inside the 5 s still N-pose
   kElbowCycles,     ///< elbow flexion–extension cycles (hinge axis)
   kShoulderCycles,  ///< shoulder flexion cycles (forward direction)
+  kCalibrating,     ///< free-motion start: estimating the mountings from ordinary movement
   kTracking,        ///< calibrated, tracking
 };
 

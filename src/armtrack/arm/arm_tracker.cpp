@@ -50,6 +50,7 @@ struct ArmTracker::Impl {
         // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
         hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
+    if (c.start == "free-motion") free = std::make_unique<FreeMotionTracker>(c, p.free_motion);
     reset_pose();
   }
 
@@ -57,6 +58,7 @@ struct ArmTracker::Impl {
     pose = ArmPose{};
     pose.elbow = Vec3(0, 0, -config.upper_arm.length_m);
     pose.hook = Vec3(0, 0, -config.upper_arm.length_m - config.forearm.length_m);
+    if (free) pose.calibration = CalibrationState::kCalibrating;
   }
 
   void start_tracking() {
@@ -85,6 +87,41 @@ struct ArmTracker::Impl {
     for (std::size_t i = calibrator.npose_begin(); i < buf.size(); ++i) step(buf[i]);
     calibration = r;
     calibration.t_end = pose.t;
+    calibration.confidence = 1.0;
+  }
+
+  /// The free-motion start: no protocol, tracking once the hinge is known (free_motion_tracker).
+  const ArmPose& update_free_motion(const TwoImuSample& s) {
+    free->update(s.gyr, s.acc);
+    pose.at_rest = free->at_rest();
+    if (!free->tracking()) {
+      pose.calibration = CalibrationState::kCalibrating;
+      pose.calibration_progress = pose.calibration_confidence = free->confidence();
+      return pose;
+    }
+    if (!calibration.done) {
+      const FreeMotionCalibration& c = free->calibration();
+      calibration.done = true;
+      calibration.upper_arm_mounting = c.upper_arm_mounting;
+      calibration.forearm_mounting = c.forearm_mounting;
+      calibration.upper_arm_gyro_bias = free->gyro_bias(0);
+      calibration.forearm_gyro_bias = free->gyro_bias(1);
+      calibration.t_end = pose.t;
+      calibration.confidence = c.confidence;
+    }
+    pose.calibration = CalibrationState::kTracking;
+    pose.calibration_progress = 1.0;
+    pose.calibration_confidence = calibration.confidence;
+    set_segments(free->segment(0), free->segment(1));
+    return pose;
+  }
+
+  void set_segments(const Quat& upper_arm, const Quat& forearm) {
+    pose.upper_arm = upper_arm;
+    pose.forearm = forearm;
+    pose.elbow = pose.upper_arm * Vec3(0, 0, -config.upper_arm.length_m);
+    pose.hook = pose.elbow + pose.forearm * Vec3(0, 0, -config.forearm.length_m);
+    pose.joints = joint_angles(pose.upper_arm, pose.forearm);
   }
 
   /// Feeds the filter with a delay of half a rest window, so that a sample is called "at rest"
@@ -147,6 +184,7 @@ struct ArmTracker::Impl {
     pose.t = fa.t;
     if (!std::isfinite(cable_mm)) cable_mm = std::isfinite(fa.cable_mm) ? fa.cable_mm : ua.cable_mm;
     pose.hook_open_mm = hook.update(cable_mm);
+    if (free) return update_free_motion(s);
 
     if (pose.calibration != CalibrationState::kTracking) {
       if (calibrator.update(s)) {
@@ -162,11 +200,8 @@ struct ArmTracker::Impl {
     }
     pose.calibration_progress = 1.0;
     pose.calibration_confidence = 1.0;
-    pose.upper_arm = (predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized();
-    pose.forearm = (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized();
-    pose.elbow = pose.upper_arm * Vec3(0, 0, -config.upper_arm.length_m);
-    pose.hook = pose.elbow + pose.forearm * Vec3(0, 0, -config.forearm.length_m);
-    pose.joints = joint_angles(pose.upper_arm, pose.forearm);
+    set_segments((predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized(),
+                 (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized());
     return pose;
   }
 
@@ -181,6 +216,7 @@ struct ArmTracker::Impl {
   HookOpening hook;
   ArmPose pose;
   CalibrationResult calibration;
+  std::unique_ptr<FreeMotionTracker> free;  // the free-motion start, else nullptr
 };
 
 ArmTracker::ArmTracker(const ArmConfig& config, const ArmTrackerParams& params)
@@ -200,10 +236,13 @@ const CalibrationResult& ArmTracker::calibration() const {
   return impl_->calibration;
 }
 Vec3 ArmTracker::gyro_bias_upper_arm() const {
-  return impl_->ekf.gyro_bias(0);
+  return impl_->free ? impl_->free->gyro_bias(0) : impl_->ekf.gyro_bias(0);
 }
 Vec3 ArmTracker::gyro_bias_forearm() const {
-  return impl_->ekf.gyro_bias(1);
+  return impl_->free ? impl_->free->gyro_bias(1) : impl_->ekf.gyro_bias(1);
+}
+const FreeMotionTracker* ArmTracker::free_motion() const {
+  return impl_->free.get();
 }
 Vec3 ArmTracker::acc_bias_upper_arm() const {
   return impl_->ekf.acc_bias(0);

@@ -6,6 +6,7 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/arm_pose.hpp"
+#include "armtrack/arm/free_motion_tracker.hpp"
 #include "armtrack/arm/two_segment_ekf.hpp"
 #include "armtrack/core/sample.hpp"
 
@@ -28,6 +29,7 @@ struct ArmTrackerParams {
   double rest_window_s = 0.5;           ///< rest detector window (centred on the sample), s
   double still_npose_min_s = 3.0;       ///< shortest still N-pose accepted at the start, s
   double calibration_rest_s = 1.2;      ///< rest after the shoulder cycles that ends calibration, s
+  FreeMotionParams free_motion;         ///< the `free-motion` start (free_motion_tracker.hpp)
 };
 
 /// What the start protocol measured.
@@ -38,6 +40,7 @@ struct CalibrationResult {
   Vec3 upper_arm_gyro_bias = Vec3::Zero();  ///< rad/s, from the still N-pose
   Vec3 forearm_gyro_bias = Vec3::Zero();
   double t_end = 0.0;  ///< device time the calibration completed, s
+  double confidence = 0.0;  ///< 1 for the scripted protocol; free motion: at t_end, 0..1
 };
 
 class ArmTracker {
@@ -64,6 +67,8 @@ class ArmTracker {
   /// Current gyro scale-factor error estimates per sensor axis (measured = (1 + s)·true + bias).
   Vec3 gyro_scale_upper_arm() const;
   Vec3 gyro_scale_forearm() const;
+  /// The free-motion start's state (nullptr with a scripted start).
+  const FreeMotionTracker* free_motion() const;
   /// Starts over (new session: waits for the still N-pose again).
   void reset();
 

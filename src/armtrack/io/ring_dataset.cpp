@@ -30,7 +30,9 @@ double sampling_frequency(const std::filesystem::path& path) {
   return rate;
 }
 
-std::string seg_prefix(int k) { return "seg" + std::to_string(k + 1) + "_"; }
+std::string seg_prefix(int k) {
+  return "seg" + std::to_string(k + 1) + "_";
+}
 
 RingImuStream read_imu(const std::filesystem::path& path) {
   RingImuStream s;
@@ -69,7 +71,8 @@ RingTrial read_ring_trial(const std::filesystem::path& dir) {
   trial.rigid = read_imu(dir / "imu_rigid.csv");
   trial.nonrigid = read_imu(dir / "imu_nonrigid.csv");
   if (trial.rigid.size() != trial.nonrigid.size() || trial.rigid.rate_hz != trial.nonrigid.rate_hz)
-    throw InputError(dir.string() + ": imu_rigid.csv and imu_nonrigid.csv differ in length or rate");
+    throw InputError(dir.string() +
+                     ": imu_rigid.csv and imu_nonrigid.csv differ in length or rate");
   const std::filesystem::path omc = dir / "omc.csv";
   trial.omc_rate_hz = sampling_frequency(omc);
   const CsvTable t = read_csv(omc);
@@ -79,8 +82,10 @@ RingTrial read_ring_trial(const std::filesystem::path& dir) {
                       y = t.index(seg_prefix(k) + "quat_y"), z = t.index(seg_prefix(k) + "quat_z");
     for (std::size_t r = 0; r < t.rows(); ++r) {
       Quat q(t.at(r, w), t.at(r, x), t.at(r, y), t.at(r, z));
-      if (q.coeffs().allFinite() && q.norm() > 0.5) q.normalize();
-      else q = Quat(kNaN, kNaN, kNaN, kNaN);
+      if (q.coeffs().allFinite() && q.norm() > 0.5)
+        q.normalize();
+      else
+        q = Quat(kNaN, kNaN, kNaN, kNaN);
       trial.omc_quat[k].push_back(q);
     }
   }
@@ -97,8 +102,9 @@ std::vector<std::filesystem::path> ring_trial_dirs(const std::filesystem::path& 
     if (e.is_directory() && std::filesystem::exists(e.path() / "omc.csv")) out.push_back(e.path());
   std::sort(out.begin(), out.end());
   if (out.empty())
-    throw InputError(dir.string() + ": no trial folders (sub-folders with omc.csv, imu_rigid.csv, "
-                                    "imu_nonrigid.csv)");
+    throw InputError(dir.string() +
+                     ": no trial folders (sub-folders with omc.csv, imu_rigid.csv, "
+                     "imu_nonrigid.csv)");
   return out;
 }
 

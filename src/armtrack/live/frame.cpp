@@ -29,6 +29,8 @@ const char* calibration_state_name(arm::CalibrationState state) {
       return "elbow_cycles";
     case arm::CalibrationState::kShoulderCycles:
       return "shoulder_cycles";
+    case arm::CalibrationState::kCalibrating:
+      return "calibrating";
     case arm::CalibrationState::kTracking:
       return "tracking";
   }

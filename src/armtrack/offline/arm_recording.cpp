@@ -100,6 +100,13 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
       if (hooks.progress) hooks.progress(pct);
     }
   }
+  if (!tracker.calibration().done && config.start == "free-motion") {
+    char conf[32];
+    std::snprintf(conf, sizeof conf, "%.2f", tracker.pose().calibration_confidence);
+    throw InputError(input + ": not enough motion to calibrate (free-motion start: the hinge "
+                     "axes and the relative heading never became confident; confidence reached " +
+                     std::string(conf) + " of 1; move the arm about the shoulder and the elbow)");
+  }
   if (!tracker.calibration().done) {
     throw InputError(input + ": the start protocol '" + config.start +
                      "' was not found (needs ≥ 3 s still in the N-pose, 3 elbow flexion cycles, "

@@ -72,7 +72,8 @@ void write_pair_files(const fs::path& dir, const RingPairRecording& rec, const i
   {
     std::vector<std::string> cols = {"t"};
     for (const char* seg : {"upper_arm.", "forearm."})
-      for (const char* c : {"gx", "gy", "gz", "ax", "ay", "az"}) cols.push_back(seg + std::string(c));
+      for (const char* c : {"gx", "gy", "gz", "ax", "ay", "az"})
+        cols.push_back(seg + std::string(c));
     io::CsvWriter w(dir / "imu.csv", cols);
     for (std::size_t i = 0; i < rec.upper_arm.size(); ++i) {
       const ImuSample& u = rec.upper_arm[i];
@@ -227,8 +228,8 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
             qu.push_back(fu->quat());
             qf.push_back(ff->quat());
           }
-          res.scores.push_back(label(
-              score_relative(qu, qf, imu.rate_hz, trial, pair, eval.warmup_s), name + "-6d"));
+          res.scores.push_back(
+              label(score_relative(qu, qf, imu.rate_hz, trial, pair, eval.warmup_s), name + "-6d"));
         }
         // (b) The arm tracker (segment → body; the segment frames are constant once calibrated).
         arm::ArmTracker tracker(rec.config, eval.params);

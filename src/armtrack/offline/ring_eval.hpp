@@ -36,12 +36,12 @@ RingPairRecording ring_pair_recording(const io::RingImuStream& imu, const RingPa
                                       const std::string& start);
 
 struct RingEvaluation {
-  std::filesystem::path dir;                         ///< dataset folder (or one trial folder)
+  std::filesystem::path dir;                            ///< dataset folder (or one trial folder)
   std::vector<std::string> filters{"armtrack", "vqf"};  ///< baseline orientation filters (6-D)
-  std::string start = "free-motion";                 ///< the tracker's start path
-  double warmup_s = 10.0;                            ///< scoring starts after this, s
-  arm::ArmTrackerParams params;                      ///< tracker tuning
-  std::filesystem::path convert_dir;                 ///< if set: write each pair's CSVs here
+  std::string start = "free-motion";                    ///< the tracker's start path
+  double warmup_s = 10.0;                               ///< scoring starts after this, s
+  arm::ArmTrackerParams params;                         ///< tracker tuning
+  std::filesystem::path convert_dir;                    ///< if set: write each pair's CSVs here
 };
 
 struct RingScore {
@@ -78,6 +78,7 @@ RingScore score_relative(const std::vector<Quat>& upper, const std::vector<Quat>
                          double t0);
 
 /// Throws InputError for a missing folder or a bad trial, UsageError for an unknown filter.
-RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluationHooks& hooks = {});
+RingEvaluationResult evaluate_ring(const RingEvaluation& eval,
+                                   const RingEvaluationHooks& hooks = {});
 
 }  // namespace armtrack::offline

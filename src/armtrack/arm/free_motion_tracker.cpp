@@ -1,0 +1,183 @@
+#include "armtrack/arm/free_motion_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "armtrack/fusion/armtrack_filter.hpp"
+#include "armtrack/fusion/vqf.hpp"
+
+namespace armtrack::arm {
+namespace {
+
+/// The hinge-angle filter must have had gravity for this long before its sign test counts, s.
+constexpr double kMinGravitySeconds = 1.0;
+/// Below this horizontal length the hinge gives the body no heading at the start (it is vertical):
+/// the body then takes the upper arm filter's heading.
+constexpr double kMinHorizontalHinge = 0.3;
+
+double ratio_conf(double limit, double value) {
+  if (!(value > 0)) return 1.0;
+  return std::clamp(limit / value, 0.0, 1.0);
+}
+
+/// Mounting with x exactly along `hinge` (a measured axis) and z along the nominal mounting's z
+/// made orthogonal to it (the long axis is not measured by the hinge).
+Eigen::Matrix3d mounting_with_hinge(const Vec3& hinge, const Eigen::Matrix3d& nominal) {
+  const Vec3 x = hinge.normalized();
+  Vec3 z = nominal.row(2).transpose();
+  z -= z.dot(x) * x;
+  if (z.norm() < 0.2) {
+    z = nominal.row(1).transpose().cross(x);
+  }
+  z.normalize();
+  Eigen::Matrix3d r;
+  r.row(0) = x.transpose();
+  r.row(1) = z.cross(x).transpose();
+  r.row(2) = z.transpose();
+  return r;
+}
+
+}  // namespace
+
+FreeMotionTracker::FreeMotionTracker(const ArmConfig& config, const FreeMotionParams& params)
+    : config_(config), p_(params) {
+  p_.hinge.rate_hz = config.rate_hz;
+
+  for (auto& f : filter_)
+    f = std::make_unique<fusion::Vqf>(fusion::armtrack_params(), config.rate_hz);
+}
+
+FreeMotionTracker::~FreeMotionTracker() = default;
+FreeMotionTracker::FreeMotionTracker(FreeMotionTracker&&) noexcept = default;
+FreeMotionTracker& FreeMotionTracker::operator=(FreeMotionTracker&&) noexcept = default;
+
+Vec3 FreeMotionTracker::up(int k) const {
+  return filter_[static_cast<std::size_t>(k)]->quat6d().conjugate() * Vec3::UnitZ();
+}
+
+Vec3 FreeMotionTracker::gyro_bias(int k) const {
+  return filter_[static_cast<std::size_t>(k)]->gyro_bias();
+}
+
+bool FreeMotionTracker::at_rest() const {
+  return filter_[0]->at_rest() && filter_[1]->at_rest();
+}
+
+double FreeMotionTracker::hinge_angle() const {
+  return hinge_ ? hinge_->angle() : 0.0;
+}
+
+Quat FreeMotionTracker::sensor(int k) const {
+  const Quat qu = filter_[0]->quat6d();
+  if (k == 0 || !hinge_) return (heading_ * qu).normalized();
+  return (heading_ * qu * hinge_->relative()).normalized();
+}
+
+Quat FreeMotionTracker::segment(int k) const {
+  return (sensor(k) * mounting_[static_cast<std::size_t>(k)].conjugate()).normalized();
+}
+
+void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc) {
+  for (std::size_t k = 0; k < 2; ++k) filter_[k]->update(gyr[k], acc[k], nullptr);
+  const Record r{gyr[0] - gyro_bias(0), gyr[1] - gyro_bias(1), up(0), up(1)};
+  ++samples_;
+  if (cal_.done) {
+    hinge_->update(r.w1, r.w2, r.up1, r.up2);
+    return;
+  }
+  buffer_.push_back(r);
+  const auto cap = static_cast<std::size_t>(p_.buffer_s * config_.rate_hz);
+  while (buffer_.size() > cap) buffer_.pop_front();
+  if (r.w1.norm() > p_.motion_rate || r.w2.norm() > p_.motion_rate) {
+    ++informative_;
+    if (++stride_count_ >= stride_) {
+      stride_count_ = 0;
+      w1s_.push_back(r.w1);
+      w2s_.push_back(r.w2);
+      up1s_.push_back(r.up1);
+      up2s_.push_back(r.up2);
+      if (w1s_.size() > p_.axis_samples_max) {
+        // Thin evenly: keep every second sample and take every second one from now on.
+        for (auto* v : {&w1s_, &w2s_, &up1s_, &up2s_}) {
+          std::size_t j = 0;
+          for (std::size_t i = 0; i < v->size(); i += 2, ++j) (*v)[j] = (*v)[i];
+          v->resize(j);
+        }
+        stride_ *= 2;
+      }
+    }
+  }
+  if (++since_estimate_ >= static_cast<std::size_t>(p_.estimate_interval_s * config_.rate_hz)) {
+    since_estimate_ = 0;
+    estimate();
+  }
+}
+
+void FreeMotionTracker::estimate() {
+  const double motion_conf =
+      std::min(1.0, static_cast<double>(informative_) / (p_.min_motion_s * config_.rate_hz));
+  if (motion_conf < 1.0) {
+    confidence_ = 0.2 * motion_conf;
+    return;
+  }
+  const double corr =
+      std::max(1.0, p_.correlation_s * config_.rate_hz / static_cast<double>(stride_));
+  JointAxisGravity gravity{&up1s_, &up2s_, p_.axis_gyro_sigma, p_.axis_gravity_sigma};
+  axes_ = estimate_joint_axes(w1s_, w2s_, axes_, corr, gravity);
+  if (!axes_.valid) return;
+  const double axis_conf = ratio_conf(p_.axis_sigma_max, axes_.sigma);
+  const double fit_conf =
+      ratio_conf(p_.residual_ratio_max, axes_.residual_rms / std::max(axes_.signal_rms, 1e-9));
+  confidence_ = 0.2 + 0.3 * std::min(axis_conf, fit_conf);
+  if (axis_conf < 1.0 || fit_conf < 1.0) return;
+
+  // Which pairing of the axes' signs is the same physical axis: replay both hypotheses through
+  // the hinge-angle filter; the wrong one cannot fit the two gravity directions and the gyros.
+  std::array<std::unique_ptr<HingeAngleFilter>, 2> f;
+  for (int s = 0; s < 2; ++s) {
+    f[s] =
+        std::make_unique<HingeAngleFilter>(p_.hinge, axes_.j1, s == 0 ? axes_.j2 : Vec3(-axes_.j2));
+    for (const Record& r : buffer_) f[s]->update(r.w1, r.w2, r.up1, r.up2);
+  }
+  const long min_updates = static_cast<long>(kMinGravitySeconds * config_.rate_hz);
+  if (f[0]->gravity_updates() < min_updates) {
+    confidence_ = 0.5;
+    return;
+  }
+  const int best = f[0]->mean_nis() <= f[1]->mean_nis() ? 0 : 1;
+  const double ratio = f[1 - best]->mean_nis() / std::max(f[best]->mean_nis(), 1e-6);
+  const double sign_conf = std::clamp((ratio - 1.0) / (p_.sign_ratio_min - 1.0), 0.0, 1.0);
+  const double angle_conf = ratio_conf(p_.angle_sigma_max, f[best]->angle_sigma());
+  confidence_ = 0.5 + 0.5 * std::min({sign_conf, angle_conf, axis_conf, fit_conf});
+  if (sign_conf < 1.0 || angle_conf < 1.0) return;
+
+  // Confident: fix the mountings (hinge along segment x, signs as the nominal mounting's) and
+  // the body's heading, and track from here.
+  Vec3 j1 = axes_.j1, j2 = best == 0 ? axes_.j2 : Vec3(-axes_.j2);
+  const Vec3 nominal_x = config_.upper_arm.mounting.row(0).transpose();
+  if (j1.dot(nominal_x) < 0) {
+    j1 = -j1;
+    j2 = -j2;
+    // The same hinge with both axes reversed: the filter's angle changes sign.
+    f[best] = std::make_unique<HingeAngleFilter>(p_.hinge, j1, j2);
+    for (const Record& r : buffer_) f[best]->update(r.w1, r.w2, r.up1, r.up2);
+  }
+  hinge_ = std::move(f[best]);
+  cal_.axes = axes_;
+  cal_.axes.j1 = j1;
+  cal_.axes.j2 = j2;
+  cal_.upper_arm_mounting = mounting_with_hinge(j1, config_.upper_arm.mounting);
+  cal_.forearm_mounting = mounting_with_hinge(j2, config_.forearm.mounting);
+  mounting_ = {Quat(cal_.upper_arm_mounting), Quat(cal_.forearm_mounting)};
+  const Vec3 h = filter_[0]->quat6d() * j1;
+  const double hn = std::hypot(h.x(), h.y());
+  heading_ = hn > kMinHorizontalHinge ? quat_about_z(-std::atan2(h.y(), h.x())) : Quat::Identity();
+  confidence_ = 1.0;
+  cal_.done = true;
+  cal_.confidence = confidence_;
+  cal_.t = static_cast<double>(samples_) / config_.rate_hz;
+  buffer_.clear();
+  for (auto* v : {&w1s_, &w2s_, &up1s_, &up2s_}) v->clear();
+}
+
+}  // namespace armtrack::arm

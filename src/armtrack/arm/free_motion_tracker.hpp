@@ -1,0 +1,103 @@
+// The `free-motion` start path of ArmTracker: no scripted protocol. Each segment's orientation
+// from its own 6-D filter (fusion::Vqf, armtrack's parameters: inclination, gyro bias at rests
+// and in motion); from ordinary movement the hinge axis in each sensor frame (Seel et al. 2012,
+// joint_axis_estimation.hpp) and the hinge angle, which fixes the relative heading
+// (hinge_angle_filter.hpp). Tracking starts once these are confident. Frames: sensor, earth
+// (z up, heading of the upper arm's filter), body (earth turned about z so that the hinge axis
+// points along body x when tracking starts). See docs/arm.md, 'Free-motion start'.
+#pragma once
+
+#include <array>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "armtrack/arm/arm_config.hpp"
+#include "armtrack/arm/hinge_angle_filter.hpp"
+#include "armtrack/arm/joint_axis_estimation.hpp"
+#include "armtrack/core/rotation.hpp"
+
+namespace armtrack::fusion {
+class Vqf;
+}
+
+namespace armtrack::arm {
+
+struct FreeMotionParams {
+  /// A sample pair is informative for the hinge axes when either segment turns faster, rad/s.
+  double motion_rate = 0.3;
+  double min_motion_s = 2.0;           ///< informative samples needed before the first estimate, s
+  double estimate_interval_s = 0.5;    ///< re-estimation period while calibrating, s
+  std::size_t axis_samples_max = 600;  ///< informative samples kept (thinned evenly beyond)
+  double correlation_s = 0.1;          ///< samples closer than this count as one in the axes' σ, s
+  double axis_sigma_max = 0.05;        ///< confident: 1σ of the worse hinge axis below this, rad
+  /// Confident: RMS of Seel's residual below this fraction of the non-hinge motion (a hinge).
+  double residual_ratio_max = 0.6;
+  /// Confident: the wrong pairing of the axes' signs fits the gravity this much worse (mean
+  /// normalised innovation of the hinge-angle filter, wrong / right).
+  double sign_ratio_min = 3.0;
+  double angle_sigma_max = 0.05;  ///< confident: σ of the hinge angle below this, rad
+  double buffer_s = 60.0;         ///< samples replayed into the hinge filter at the start, s
+  HingeAngleFilterParams hinge;   ///< its rate_hz is set from arm.json
+  /// Weights of the axis fit's two terms: Seel's gyro term and the hinge's vertical component.
+  double axis_gyro_sigma = 0.3;      ///< rad/s
+  double axis_gravity_sigma = 0.05;  ///< −
+};
+
+/// What the free-motion start found (filled once tracking starts).
+struct FreeMotionCalibration {
+  bool done = false;
+  double t = 0;            ///< samples from the start of the session until tracking, s
+  double confidence = 0;   ///< at that moment, 0..1
+  JointAxisEstimate axes;  ///< j1, j2 with consistent signs (the same physical axis)
+  Eigen::Matrix3d upper_arm_mounting = Eigen::Matrix3d::Identity();  ///< v_seg = R · v_sensor
+  Eigen::Matrix3d forearm_mounting = Eigen::Matrix3d::Identity();
+};
+
+class FreeMotionTracker {
+ public:
+  FreeMotionTracker(const ArmConfig& config, const FreeMotionParams& params);
+  ~FreeMotionTracker();
+  FreeMotionTracker(FreeMotionTracker&&) noexcept;
+  FreeMotionTracker& operator=(FreeMotionTracker&&) noexcept;
+
+  /// One sample of both IMUs (rad/s, m/s², sensor frames, temperature compensated).
+  void update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc);
+
+  bool tracking() const { return cal_.done; }
+  /// 0..1: the weakest of the calibration's criteria (motion seen, axes' σ, hinge fit, signs,
+  /// angle); tracking starts at 1.
+  double confidence() const { return confidence_; }
+  const FreeMotionCalibration& calibration() const { return cal_; }
+  /// Segment → body (valid while tracking).
+  Quat segment(int k) const;
+  /// Sensor → body (valid while tracking).
+  Quat sensor(int k) const;
+  /// The hinge angle (θ = 0 where the shortest rotation between the axes relates the sensors), rad.
+  double hinge_angle() const;
+  Vec3 gyro_bias(int k) const;
+  bool at_rest() const;
+
+ private:
+  struct Record {
+    Vec3 w1, w2, up1, up2;
+  };
+  void estimate();
+  Vec3 up(int k) const;
+
+  ArmConfig config_;
+  FreeMotionParams p_;
+  std::array<std::unique_ptr<fusion::Vqf>, 2> filter_;
+  std::deque<Record> buffer_;
+  std::vector<Vec3> w1s_, w2s_, up1s_, up2s_;  // the informative samples the axes are fit to
+  std::size_t stride_ = 1, stride_count_ = 0;
+  std::size_t samples_ = 0, since_estimate_ = 0, informative_ = 0;
+  JointAxisEstimate axes_;
+  std::unique_ptr<HingeAngleFilter> hinge_;
+  double confidence_ = 0;
+  Quat heading_ = Quat::Identity();  // earth → body
+  std::array<Quat, 2> mounting_{Quat::Identity(), Quat::Identity()};
+  FreeMotionCalibration cal_;
+};
+
+}  // namespace armtrack::arm

@@ -1,0 +1,163 @@
+// The free-motion start: hinge-axis estimation from gyros, the hinge-angle filter, and the
+// tracker calibrating itself from ordinary movement of a simulated hinge chain.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "armtrack/arm/arm_tracker.hpp"
+#include "armtrack/arm/hinge_angle_filter.hpp"
+#include "armtrack/arm/joint_axis_estimation.hpp"
+#include "armtrack/core/units.hpp"
+#include "armtrack/sim/hinge_chain.hpp"
+
+namespace armtrack::arm {
+namespace {
+
+using units::deg_to_rad;
+using units::rad_to_deg;
+
+/// Angle between two axes regardless of sign, degrees.
+double axis_error_deg(const Vec3& a, const Vec3& b) {
+  return rad_to_deg(std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))));
+}
+
+/// A chain whose sensors sit ≥ 30° off the nominal (identity) mounting, with gyro biases and noise.
+sim::HingeChainParams mis_mounted(std::uint64_t seed) {
+  sim::HingeChainParams p;
+  p.seed = seed;
+  p.duration_s = 40.0;
+  p.upper_mounting = quat_from_rotvec(deg_to_rad(35.0) * Vec3(1, 0.5, -0.3).normalized());
+  p.fore_mounting = quat_from_rotvec(deg_to_rad(40.0) * Vec3(-0.2, 1, 0.6).normalized());
+  p.upper_gyro_bias = Vec3(0.01, -0.015, 0.008);
+  p.fore_gyro_bias = Vec3(-0.012, 0.006, 0.014);
+  p.gyro_noise = 0.002;
+  p.acc_noise = 0.002;
+  p.still_start_s = 2.0;
+  return p;
+}
+
+ArmConfig free_motion_config(double rate_hz) {
+  ArmConfig c;
+  c.rate_hz = rate_hz;
+  c.upper_arm.length_m = 0.3;
+  c.forearm.length_m = 0.3;
+  c.start = "free-motion";
+  return c;
+}
+
+ImuSample imu(const Vec3& gyr, const Vec3& acc, double t) {
+  ImuSample s;
+  s.t = t;
+  s.gyr = gyr;
+  s.acc = acc;
+  return s;
+}
+
+TEST(JointAxisEstimation, FindsTheHingeInBothSensorFramesFromGyrosAlone) {
+  sim::HingeChainParams p = mis_mounted(3);
+  p.upper_gyro_bias = p.fore_gyro_bias = Vec3::Zero();
+  p.gyro_noise = 0;
+  const auto s = sim::hinge_chain_session(p);
+  std::vector<Vec3> w1, w2;
+  for (const auto& x : s) {
+    w1.push_back(x.upper_gyr);
+    w2.push_back(x.fore_gyr);
+  }
+  const JointAxisEstimate e = estimate_joint_axes(w1, w2);
+  ASSERT_TRUE(e.valid);
+  // The hinge is segment x: in the sensor frames mounting⁻¹ · x.
+  EXPECT_LT(axis_error_deg(e.j1, p.upper_mounting.conjugate() * Vec3::UnitX()), 0.1);
+  EXPECT_LT(axis_error_deg(e.j2, p.fore_mounting.conjugate() * Vec3::UnitX()), 0.1);
+  EXPECT_LT(e.residual_rms, 1e-3 * e.signal_rms);
+  EXPECT_LT(e.sigma, deg_to_rad(0.1));
+}
+
+TEST(JointAxisEstimation, TooFewSamplesAreInvalid) {
+  EXPECT_FALSE(
+      estimate_joint_axes(std::vector<Vec3>(5, Vec3::UnitX()), std::vector<Vec3>(5, Vec3::UnitY()))
+          .valid);
+}
+
+TEST(HingeAngleFilter, GravityGivesTheAngleOfATiltedHinge) {
+  const Vec3 j1 = Vec3(1, 1, 0).normalized(), j2 = Vec3::UnitY();
+  HingeAngleFilter f(HingeAngleFilterParams{}, j1, j2);
+  const Quat r12 = quat_from_two_vectors(j2, j1) * quat_from_rotvec(j2 * 0.7);
+  const Vec3 up2 = Vec3(0.3, 0.2, 0.9).normalized();
+  double theta = 0, sigma = 0;
+  ASSERT_TRUE(f.gravity_angle(r12 * up2, up2, &theta, &sigma));
+  EXPECT_NEAR(theta, 0.7, 1e-12);
+  // A vertical hinge says nothing about its angle.
+  EXPECT_FALSE(f.gravity_angle(r12 * j2, j2, &theta, &sigma));
+}
+
+TEST(FreeMotion, RecoversAMountingFarFromNominalAndTracksTheJoint) {
+  for (std::uint64_t seed : {1u, 2u, 5u}) {
+    const sim::HingeChainParams p = mis_mounted(seed);
+    const auto s = sim::hinge_chain_session(p);
+    ArmTracker tracker(free_motion_config(p.rate_hz));
+    Quat ref_track = Quat::Identity(), ref_true = Quat::Identity();
+    bool have_ref = false;
+    double worst = 0;
+    for (const auto& x : s) {
+      const ArmPose& pose =
+          tracker.update(imu(x.upper_gyr, x.upper_acc, x.t), imu(x.fore_gyr, x.fore_acc, x.t));
+      if (pose.calibration != CalibrationState::kTracking) {
+        EXPECT_EQ(pose.calibration, CalibrationState::kCalibrating);
+        continue;
+      }
+      // Relative rotation in the tracker's segment frames vs the truth in the sensor frames:
+      // compare the angles of the forearm's rotation relative to the upper arm since tracking.
+      const Quat rel_track = pose.upper_arm.conjugate() * pose.forearm;
+      const Quat rel_true = x.upper_sensor.conjugate() * x.fore_sensor;
+      if (!have_ref) {
+        ref_track = rel_track;
+        ref_true = rel_true;
+        have_ref = true;
+      }
+      const double e = rotation_angle(ref_track.conjugate() * rel_track) -
+                       rotation_angle(ref_true.conjugate() * rel_true);
+      worst = std::max(worst, std::abs(rad_to_deg(e)));
+    }
+    const CalibrationResult& c = tracker.calibration();
+    ASSERT_TRUE(c.done) << "seed " << seed;
+    // Confident within 10 s of movement (the chain starts moving at still_start_s).
+    EXPECT_LT(c.t_end - p.still_start_s, 10.0) << "seed " << seed;
+    EXPECT_GT(c.confidence, 0.99);
+    const Vec3 j1 = c.upper_arm_mounting.row(0).transpose();
+    const Vec3 j2 = c.forearm_mounting.row(0).transpose();
+    // Within the confidence threshold (1σ of FreeMotionParams::axis_sigma_max, 2.9°).
+    EXPECT_LT(axis_error_deg(j1, p.upper_mounting.conjugate() * Vec3::UnitX()), 3.0) << seed;
+    EXPECT_LT(axis_error_deg(j2, p.fore_mounting.conjugate() * Vec3::UnitX()), 3.0) << seed;
+    EXPECT_LT(worst, 3.0) << "seed " << seed;
+  }
+}
+
+TEST(FreeMotion, NoUsableMotionNeverGivesAPose) {
+  // Still; and then only the hinge moving while the upper segment holds still: the upper
+  // sensor's hinge axis cannot be seen by its gyro, so the start must not claim a calibration.
+  for (const bool hinge_only : {false, true}) {
+    sim::HingeChainParams p;
+    p.duration_s = 30.0;
+    p.motion_scale = 0.0;
+    p.gyro_noise = 0.002;
+    p.acc_noise = 0.002;
+    const auto s = sim::hinge_chain_session(p);
+    ArmTracker tracker(free_motion_config(p.rate_hz));
+    for (const auto& x : s) {
+      ImuSample f = imu(x.fore_gyr, x.fore_acc, x.t);
+      if (hinge_only) {
+        const double theta = 0.8 + 0.7 * std::sin(2.0 * x.t);
+        f.gyr += Vec3(1.4 * std::cos(2.0 * x.t), 0, 0);
+        f.acc = quat_from_rotvec(Vec3::UnitX() * theta).conjugate() * x.upper_acc;
+      }
+      const ArmPose& pose = tracker.update(imu(x.upper_gyr, x.upper_acc, x.t), f);
+      ASSERT_NE(pose.calibration, CalibrationState::kTracking)
+          << (hinge_only ? "hinge only" : "still") << ", t " << x.t;
+    }
+    EXPECT_FALSE(tracker.calibration().done);
+    EXPECT_LT(tracker.pose().calibration_confidence, 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace armtrack::arm
