@@ -123,7 +123,7 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
   }
   if (!ArmConfig::known_protocol(c.start))
     fail(source, "start: unknown protocol '" + c.start +
-                     "' (known: npose-elbow-shoulder, table-top)");
+                     "' (known: npose-elbow-shoulder, free-motion, table-top)");
   const bool table_top = c.start == "table-top";
   if (j.contains("elbow_pivot_m")) {
     c.elbow_pivot_m = vec3(j["elbow_pivot_m"], source, "elbow_pivot_m");

@@ -50,10 +50,10 @@ struct ArmConfig {
   /// Elbow on the armrest with the upper arm flexed 20° forward from hanging:
   /// L_ua · (0, sin 20°, −cos 20°) (docs/arm.md, "Table-top mode").
   static Vec3 default_elbow_pivot(double upper_arm_m);
-  /// Start protocols this version understands: "npose-elbow-shoulder" (two IMUs) and
-  /// "table-top" (forearm IMU only).
+  /// Start protocols this version understands: "npose-elbow-shoulder" and "free-motion" (two
+  /// IMUs), "table-top" (forearm IMU only).
   static bool known_protocol(const std::string& name) {
-    return name == "npose-elbow-shoulder" || name == "table-top";
+    return name == "npose-elbow-shoulder" || name == "free-motion" || name == "table-top";
   }
 };
 
