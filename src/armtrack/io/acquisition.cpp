@@ -272,7 +272,12 @@ void Acquisition::start_stream(Talker& talk, const protocol::DeviceConfig& devic
   s.leftover.assign(s.rx.begin() + static_cast<std::ptrdiff_t>(after), s.rx.end());
   s.rx.clear();
   s.device = device;
-  s.decoder.set_format(settings_.wire);
+  // After a reconnect the board's counter usually continues: keeping the counter history
+  // counts the frames missed meanwhile as lost.
+  if (s.decoder.format() == settings_.wire)
+    s.decoder.discard_buffered();
+  else
+    s.decoder.set_format(settings_.wire);
 }
 
 void Acquisition::announce_stream(const protocol::DeviceConfig& device, bool rn41,

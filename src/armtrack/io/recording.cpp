@@ -144,7 +144,7 @@ void SessionDecoder::config(const SessionConfig& c) {
 }
 
 void SessionDecoder::stream_start() {
-  decoder_.reset();
+  decoder_.discard_buffered();  // as io::Acquisition does: a continuing counter's gap is lost
 }
 
 void SessionDecoder::bytes(std::span<const std::uint8_t> b) {

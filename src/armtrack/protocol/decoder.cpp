@@ -67,9 +67,13 @@ void Decoder::set_format(WireFormat format) {
 }
 
 void Decoder::reset() {
+  discard_buffered();
+  reset_counters();
+}
+
+void Decoder::discard_buffered() {
   buf_.clear();
   skip_run_ = 0;
-  reset_counters();
 }
 
 void Decoder::reset_counters() {

@@ -35,6 +35,10 @@ class Decoder {
   /// Forgets buffered bytes and the counter history (e.g. after the device was told to
   /// (re)start streaming); statistics are kept.
   void reset();
+  /// Forgets only the buffered bytes: a new stream from a board whose counter may continue
+  /// (a reconnect): a forward jump then counts as lost frames, a counter that went back as a
+  /// restart. A gap of more than half the 16-bit counter range cannot be told from a restart.
+  void discard_buffered();
   /// Forgets only the counter history, so the next frame of each sensor counts no loss.
   void reset_counters();
   /// Switches format; implies reset().
