@@ -300,6 +300,10 @@ TEST(Acquisition, DroppedRadioLinkIsReconnected) {
   const auto c = csv.column("counter");
   for (std::size_t i = 1; i < c.size(); ++i) ASSERT_GT(c[i], c[i - 1]);
   EXPECT_GT(c.back() - c.front() + 1, static_cast<double>(c.size()));
+  // …and the frames missed across it are counted lost (they used to be forgotten).
+  const auto missed = static_cast<long>(c.back() - c.front() + 1) - static_cast<long>(c.size());
+  EXPECT_NE(r.output.find(" " + std::to_string(missed) + " lost frames"), std::string::npos)
+      << "missed " << missed << "\n" << r.output;
 }
 
 TEST(Acquisition, KilledRecordingKeepsItsLog) {
@@ -338,4 +342,63 @@ TEST(Acquisition, DiskFullStopsTheRecordingWithOneErrorAndKeepsWhatWasWritten) {
   EXPECT_EQ(conv.exit_code, 0) << conv.output;
   EXPECT_EQ(conv.output.find("truncated"), std::string::npos) << conv.output;
   EXPECT_GT(armtrack::io::read_csv(dir / "c.csv").rows(), 50u) << conv.output;
+}
+
+// Link faults of `emulate --fault` (sim/link_faults.hpp) under `record`: the counts add up
+// (every frame the board sent is recorded or counted lost by the decoder, or lies before the
+// first / after the last recorded one) and only frames a fault touched are lost. The full set
+// runs in bench/bench_link_faults.cpp.
+void expect_link_faults_accounted(const std::string& faults) {
+  TempDir dir;
+  const auto truth = dir / "truth.csv";
+  const auto emu_log = dir / "emulate.txt";
+  // Faults from 1.5 s on (after the negotiation), each every 0.5 s: ≈ 9 of each kind.
+  Emulator emu(faults + " --fault-start 1.5 --fault-every 0.5 --truth '" + truth.string() + "' 2> '" +
+               emu_log.string() + "'");
+  ASSERT_FALSE(emu.path().empty());
+  const auto rec = run_armtrack("record --port " + emu.path() + " --duration 6 --output '" +
+                                (dir / "s").string() + "'");
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  ASSERT_EQ(emu.stop(), 0);
+  const std::string emu_text = read_file(emu_log);
+
+  const std::vector<std::string> cols{"t", "gx", "gy", "gz", "ax", "ay", "az", "cable_mm"};
+  const auto want = rows_by_counter(armtrack::io::read_csv(truth), cols);
+  const auto csv = armtrack::io::read_csv(dir / "s.csv");
+  const auto got = rows_by_counter(csv, cols);
+  ASSERT_EQ(got.size(), csv.rows()) << "a counter recorded twice";
+  ASSERT_GT(got.size(), 300u) << rec.output;
+  for (const auto& [counter, values] : got) {
+    const auto it = want.find(counter);
+    ASSERT_NE(it, want.end()) << "counter " << counter << " was never sent";
+    ASSERT_EQ(values, it->second) << "counter " << counter;
+  }
+  long between = 0;
+  for (const auto& [counter, values] : want)
+    if (counter > got.begin()->first && counter < got.rbegin()->first && !got.count(counter))
+      ++between;
+  EXPECT_NE(rec.output.find(" " + std::to_string(between) + " lost frames"), std::string::npos)
+      << "lost between recorded frames: " << between << "\n"
+      << rec.output;
+  // Lost frames were all touched by a fault: emulate reports "N of M frames on the wire touched".
+  const auto at = emu_text.find(" frames on the wire touched");
+  ASSERT_NE(at, std::string::npos) << emu_text;
+  const auto of = emu_text.rfind(" of ", at);
+  const long touched = std::stol(emu_text.substr(emu_text.rfind(' ', of - 1) + 1));
+  EXPECT_GT(touched, 0) << emu_text;
+  EXPECT_LE(between, touched) << emu_text << rec.output;
+  // The raw log holds the same.
+  const auto conv = run_armtrack("convert --input '" + (dir / "s.atlog").string() + "' --output '" +
+                                 (dir / "c").string() + "'");
+  ASSERT_EQ(conv.exit_code, 0) << conv.output;
+  EXPECT_EQ(read_file(dir / "c.csv"), read_file(dir / "s.csv"));
+}
+
+TEST(Acquisition, GarbageBurstsAndDroppedBytesLoseOnlyTheFramesTheyTouch) {
+  expect_link_faults_accounted("--fault garbage-bursts --fault drop-bytes");
+}
+
+TEST(Acquisition, BaudMismatchWindowsAndAStallLoseOnlyTheFramesTheyTouch) {
+  expect_link_faults_accounted(
+      "--fault baud-mismatch --fault-mismatch 0.05 --fault stall --fault-stall 0.3");
 }

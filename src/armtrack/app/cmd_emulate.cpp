@@ -28,6 +28,8 @@ struct EmulateOptions {
   std::string scenario;
   std::uint64_t seed = 1;
   std::string truth;
+  std::vector<std::string> faults;
+  sim::LinkFaultSettings link;
 };
 
 struct TruthRow {
@@ -56,6 +58,11 @@ int run_emulate(const BoardOptions& board, const EmulateOptions& o) {
   vs.baud = o.baud;
   if (o.drop_link_after > 0) vs.drop_link_after_s = o.drop_link_after;
   if (o.stall_after > 0) vs.stall_after_s = o.stall_after;
+  vs.link_faults = o.link;
+  for (const auto& f : o.faults) vs.link_faults.faults.push_back(sim::parse_link_fault(f));
+  if (!(vs.link_faults.every_s > 0)) throw UsageError("--fault-every must be > 0");
+  if (vs.link_faults.garbage_bytes < 1 || vs.link_faults.drop_bytes < 1)
+    throw UsageError("--fault-garbage-bytes and --fault-drop-bytes must be >= 1");
 
   // The board samples either a scenario of sim/ (motion + the realistic error models) or the
   // clean built-in motion.
@@ -104,6 +111,9 @@ int run_emulate(const BoardOptions& board, const EmulateOptions& o) {
   const auto st = dev.stats();
   std::fprintf(stderr, "armtrack emulate: sent %u frames, %llu bytes to the PC\n", st.frames_sent,
                static_cast<unsigned long long>(st.bytes_to_pc));
+  if (!vs.link_faults.faults.empty())
+    std::fprintf(stderr, "armtrack emulate: link faults: %s\n",
+                 sim::summary(st.link_faults).c_str());
   if (!o.truth.empty()) {
     write_truth(o.truth, truth);
     std::fprintf(stderr, "armtrack emulate: wrote %zu frames to %s\n", truth.size(),
@@ -137,6 +147,26 @@ const Registration reg{
                      "Fault injection: drop the radio link after S seconds");
       sub.add_option("--stall-after", o->stall_after,
                      "Fault injection: the board stops responding after S seconds");
+      sub.add_option("--fault", o->faults,
+                     "Fault injection on the link, repeatable: garbage-bursts, drop-bytes, "
+                     "stall, disconnect (the radio link; needs the RN-41), baud-mismatch "
+                     "(a window of garbled bytes); each every --fault-every s");
+      sub.add_option("--fault-every", o->link.every_s, "Period of each --fault, s")
+          ->capture_default_str();
+      sub.add_option("--fault-start", o->link.start_s, "No --fault before this time, s")
+          ->capture_default_str();
+      sub.add_option("--fault-garbage-bytes", o->link.garbage_bytes, "Largest garbage burst, bytes")
+          ->capture_default_str();
+      sub.add_option("--fault-drop-bytes", o->link.drop_bytes, "Largest run of dropped bytes")
+          ->capture_default_str();
+      sub.add_option("--fault-stall", o->link.stall_s,
+                     "A stall: the board sends nothing for this long, s, then what it held")
+          ->capture_default_str();
+      sub.add_option("--fault-mismatch", o->link.mismatch_s,
+                     "A baud mismatch: bytes garbled for this long, s")
+          ->capture_default_str();
+      sub.add_option("--fault-seed", o->link.seed, "Seed of the faults' positions and bytes")
+          ->capture_default_str();
       sub.add_option("--truth", o->truth,
                      "Write every frame the board sent as CSV (t,gx..az,temp,cable_mm,counter,"
                      "sensor,status; SI) when stopping");

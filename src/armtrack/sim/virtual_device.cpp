@@ -170,19 +170,6 @@ speed_t speed_of(unsigned baud) {
   }
 }
 
-// What a UART sees when the two ends disagree on the bit rate: framing errors, lost and
-// mangled bytes. Deterministic so tests are repeatable.
-void garble(std::vector<std::uint8_t>& bytes, std::uint32_t& state) {
-  std::vector<std::uint8_t> out;
-  out.reserve(bytes.size());
-  for (std::uint8_t b : bytes) {
-    state = state * 1664525u + 1013904223u;
-    if ((state >> 28) < 2) continue;  // some lost to framing errors
-    out.push_back(static_cast<std::uint8_t>((b * 37u + (state >> 24)) ^ 0xA5u));
-  }
-  bytes.swap(out);
-}
-
 struct CallbackObserver final : firmware::FrameObserver {
   const VirtualDevice::FrameCallback* cb = nullptr;
   const firmware::Firmware* fw = nullptr;
@@ -204,6 +191,7 @@ VirtualDevice::~VirtualDevice() {
 
 void VirtualDevice::start() {
   if (running_) return;
+  injector_ = std::make_unique<LinkFaultInjector>(settings_.link_faults);
   master_fd_ = ::posix_openpt(O_RDWR | O_NOCTTY);
   if (master_fd_ < 0 || ::grantpt(master_fd_) != 0 || ::unlockpt(master_fd_) != 0)
     throw InputError(std::string("cannot create a pseudo-terminal: ") + std::strerror(errno));
@@ -272,6 +260,7 @@ void VirtualDevice::run() {
       rn41.drop_link();
       link_dropped = true;
     }
+    if (injector_->disconnect_due(elapsed) && settings_.rn41) rn41.drop_link();
     bool mismatch = false;
     if (settings_.baud != 0) {
       termios tio{};
@@ -306,6 +295,7 @@ void VirtualDevice::run() {
     }
     std::uint64_t dropped = settings_.rn41 && !rn41.connected() ? from_board.size() : 0;
     if (mismatch) garble(to_pc, garble_state);
+    injector_->process(to_pc, elapsed, board.firmware().settings().wire);
     outq.insert(outq.end(), to_pc.begin(), to_pc.end());
     while (!outq.empty()) {
       const std::size_t k = std::min(outq.size(), sizeof buf);
@@ -326,6 +316,7 @@ void VirtualDevice::run() {
       stats_.frames_sent = observer.frames;
       stats_.link_up = !settings_.rn41 || rn41.connected();
       stats_.baud_mismatch = mismatch;
+      stats_.link_faults = injector_->stats();
     }
 
     // Sleep until the next sample is due, a byte arrives or stop() wakes us.

@@ -19,6 +19,7 @@
 #include "armtrack/sim/adis16350_model.hpp"
 #include "armtrack/sim/board_source.hpp"
 #include "armtrack/sim/cable_adc_model.hpp"
+#include "armtrack/sim/link_faults.hpp"
 #include "armtrack/sim/rn41_model.hpp"
 
 namespace armtrack::sim {
@@ -73,6 +74,8 @@ struct VirtualDeviceSettings {
   /// reconnect) / stop responding altogether (firmware hangs).
   double drop_link_after_s = std::numeric_limits<double>::infinity();
   double stall_after_s = std::numeric_limits<double>::infinity();
+  /// Recurring faults on the bytes to the PC (see link_faults.hpp); none by default.
+  LinkFaultSettings link_faults;
 };
 
 struct VirtualDeviceStats {
@@ -82,6 +85,7 @@ struct VirtualDeviceStats {
   std::uint32_t frames_sent = 0;
   bool link_up = false;
   bool baud_mismatch = false;
+  LinkFaultStats link_faults;
 };
 
 /// The board on a pseudo-terminal, in real time, in its own thread.
@@ -105,6 +109,8 @@ class VirtualDevice {
       std::function<void(const protocol::RawFrame&, const firmware::FirmwareSettings&)>;
   void on_frame(FrameCallback cb) { on_frame_ = std::move(cb); }
   VirtualDeviceStats stats() const;
+  /// The fault injector, for its frame sets; read it only after stop().
+  const LinkFaultInjector& link_faults() const { return *injector_; }
 
  private:
   void run();
@@ -112,6 +118,7 @@ class VirtualDevice {
   BoardSource& source_;
   VirtualDeviceSettings settings_;
   FrameCallback on_frame_;
+  std::unique_ptr<LinkFaultInjector> injector_;
   std::string slave_path_;
   int master_fd_ = -1;
   int slave_keep_fd_ = -1;
