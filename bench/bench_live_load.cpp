@@ -610,6 +610,9 @@ int run_soak(const std::string& exe, double seconds, int n, const std::string& e
   std::vector<std::pair<double, ProcSample>> samples;
   while (seconds_since(t0) < seconds) {
     samples.emplace_back(seconds_since(t0), sample_proc(demo.pid));
+    // The trace as it goes (a run cut short still shows its figures).
+    std::fprintf(stderr, "soak t %.0f s: RSS %.1f MB, fds %d\n", samples.back().first,
+                 samples.back().second.rss_mb, samples.back().second.fds);
     std::this_thread::sleep_for(10s);
   }
   samples.emplace_back(seconds_since(t0), sample_proc(demo.pid));

@@ -19,8 +19,9 @@ report() {  # name, list of losses (ms), failures
 
 kill_and_measure() {  # log file, pid → prints the loss in ms
   local log=$1 pid=$2
-  local t_kill
-  t_kill=$(date +%s.%N)
+  # $EPOCHREALTIME (bash ≥ 5) is read without a fork, right before the kill: a `$(date)` forked
+  # first would let the process write after the time was taken and give negative losses.
+  local t_kill=$EPOCHREALTIME
   kill -9 "$pid"
   wait "$pid" 2>/dev/null
   local t_write
