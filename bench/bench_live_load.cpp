@@ -599,7 +599,8 @@ int run_hostile(const std::string& exe, double seconds, const std::string& extra
 }
 
 int run_soak(const std::string& exe, double seconds, int n, const std::string& extra) {
-  Demo demo = start_demo(exe, seconds + 30, extra);
+  // The demo outlives the 2 s start, the 60 s warm-up and the soak itself.
+  Demo demo = start_demo(exe, seconds + 120, extra);
   std::this_thread::sleep_for(2s);
   auto viewers = connect_viewers(n, demo.port);
   std::atomic<bool> stop{false};
