@@ -599,7 +599,8 @@ int run_hostile(const std::string& exe, double seconds, const std::string& extra
 }
 
 int run_soak(const std::string& exe, double seconds, int n, const std::string& extra) {
-  Demo demo = start_demo(exe, seconds + 30, extra);
+  // The demo outlives the 2 s start, the 60 s warm-up and the soak itself.
+  Demo demo = start_demo(exe, seconds + 120, extra);
   std::this_thread::sleep_for(2s);
   auto viewers = connect_viewers(n, demo.port);
   std::atomic<bool> stop{false};
@@ -610,6 +611,9 @@ int run_soak(const std::string& exe, double seconds, int n, const std::string& e
   std::vector<std::pair<double, ProcSample>> samples;
   while (seconds_since(t0) < seconds) {
     samples.emplace_back(seconds_since(t0), sample_proc(demo.pid));
+    // The trace as it goes (a run cut short still shows its figures).
+    std::fprintf(stderr, "soak t %.0f s: RSS %.1f MB, fds %d\n", samples.back().first,
+                 samples.back().second.rss_mb, samples.back().second.fds);
     std::this_thread::sleep_for(10s);
   }
   samples.emplace_back(seconds_since(t0), sample_proc(demo.pid));
