@@ -56,6 +56,10 @@ int six_position(const CalArgs& a) {
 
 int cable(const CalArgs& a) {
   if (a.inputs.empty()) throw UsageError("cable needs --input READINGS.csv");
+  if (!(a.r_hook > 0.0 && a.r_hook <= 100.0) || !(a.r_cable > 0.0 && a.r_cable <= 100.0))
+    throw UsageError("cable: --r-hook and --r-cable must be in (0, 100] cm");
+  if (!(a.scale >= 0.0 && a.scale <= 1e6))
+    throw UsageError("cable: --scale must be in [0, 1e6] LSB/mm (0: from step_lsb)");
   return finish(a, offline::cable_calibration(start(a), {a.scale, a.r_hook, a.r_cable}, print_line));
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/physical_ranges.hpp"
 #include "armtrack/core/text_file.hpp"
 #include "armtrack/core/units.hpp"
 
@@ -64,6 +65,8 @@ SegmentConfig segment(const json& segs, const char* name, const std::string& sou
   }
   if (s.contains("sensor_position_m")) {
     out.sensor_position_m = vec3(s["sensor_position_m"], source, path + ".sensor_position_m");
+    ranges::check(out.sensor_position_m, ranges::kSensorPositionM, source,
+                  path + ".sensor_position_m");
     out.has_sensor_position = true;
   } else {
     out.sensor_position_m = Vec3(0.04, 0.0, -0.5 * out.length_m);
@@ -98,6 +101,7 @@ SensorConfig sensor(const json& sensors, const char* name, const std::string& so
   }
   if (s.contains("reference_temp_c"))
     out.reference_temp_c = number(s["reference_temp_c"], source, path + ".reference_temp_c");
+  calib::check_calibration(out, source + ": " + path);
   return out;
 }
 
@@ -153,6 +157,7 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
     if (j["hook"].contains("hook_per_cable")) {
       c.hook_per_cable = number(j["hook"]["hook_per_cable"], source, "hook.hook_per_cable");
       if (!(c.hook_per_cable > 0.0)) fail(source, "hook.hook_per_cable must be > 0");
+      ranges::check(c.hook_per_cable, ranges::kHookPerCable, source, "hook.hook_per_cable");
     }
   }
   return c;

@@ -8,6 +8,7 @@
 
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/output_file.hpp"
+#include "armtrack/core/physical_ranges.hpp"
 #include "armtrack/core/text_file.hpp"
 
 namespace armtrack::calib {
@@ -37,6 +38,23 @@ Eigen::Vector3d get_vec(const json& j, const char* key, const std::string& src) 
   return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
 }
 }  // namespace
+
+void check_calibration(const Calibration& c, const std::string& where) {
+  ranges::check(c.gyro_bias, ranges::kGyroBiasRadS, where, "gyro_bias");
+  ranges::check(c.acc_offset, ranges::kAccOffsetMS2, where, "acc_offset");
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k)
+      ranges::check(c.acc_matrix(r, k),
+                    r == k ? ranges::kAccMatrixDiagonal : ranges::kAccMatrixOffDiagonal, where,
+                    "acc_matrix[" + std::to_string(r) + "][" + std::to_string(k) + "]");
+  ranges::check(c.gyro_temp_coeff, ranges::kGyroTempCoeff, where, "gyro_temp_coeff");
+  ranges::check(c.acc_temp_coeff, ranges::kAccTempCoeff, where, "acc_temp_coeff");
+  ranges::check(c.reference_temp_c, ranges::kTemperatureC, where, "reference_temp_c");
+  ranges::check(std::abs(c.cable_lsb_per_mm), ranges::kCableLsbPerMm, where,
+                "|cable.lsb_per_mm|");
+  ranges::check(c.cable_zero_lsb, ranges::kCableZeroLsb, where, "cable.zero_lsb");
+  ranges::check(c.hook_per_cable, ranges::kHookPerCable, where, "hook.hook_per_cable");
+}
 
 std::string to_json(const Calibration& c) {
   json m = json::array();
@@ -85,10 +103,17 @@ Calibration from_json(const std::string& text, const std::string& src) {
   } catch (const json::exception& e) {
     throw InputError(src + ": " + e.what());
   }
+  check_calibration(c, src);
   return c;
 }
 
 void save(const std::filesystem::path& path, const Calibration& cal) {
+  try {
+    check_calibration(cal, "estimate");
+  } catch (const InputError& e) {
+    throw InputError(path.string() + ": not written: " + e.what() +
+                     " (degenerate input?)");
+  }
   check_output_writable(path);
   const auto tmp = path.string() + ".partial";
   {

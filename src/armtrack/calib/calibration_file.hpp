@@ -30,9 +30,15 @@ struct Calibration {
 /// Corrects one sample in place: temperature (when the sample has one), offsets, matrix.
 void apply(const Calibration& cal, ImuSample& s);
 
+/// Throws InputError "WHERE: KEY = VALUE is outside the accepted range …" unless every value is
+/// finite and physical (limits: core/physical_ranges.hpp).
+void check_calibration(const Calibration& cal, const std::string& where);
+
 std::string to_json(const Calibration& cal);
-/// Parses; throws InputError naming `source` and the bad key.
+/// Parses and range-checks; throws InputError naming `source` and the bad key.
 Calibration from_json(const std::string& text, const std::string& source);
+/// Writes atomically after check_calibration(): an estimate outside the physical limits (from
+/// degenerate input) is refused and nothing is written.
 void save(const std::filesystem::path& path, const Calibration& cal);
 Calibration load(const std::filesystem::path& path);
 /// Today's date, ISO 8601 (UTC).

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/physical_ranges.hpp"
 
 namespace armtrack::io {
 namespace {
@@ -99,15 +100,27 @@ void append_imu_row(ImuRecording& rec, const ImuLayout& L, const CsvTable& heade
   if (!std::isfinite(s.t)) fail("time 't' is not a finite number");
   if (s.t <= prev_t) fail("time 't' does not increase");
   prev_t = s.t;
+  const std::string where = header.source.string() + ":" + std::to_string(line);
   for (int i = 0; i < 3; ++i) {
     s.gyr[i] = row[L.g[i]];
     s.acc[i] = row[L.a[i]];
     if (!std::isfinite(s.gyr[i])) fail("column '" + header.columns[L.g[i]] + "' is not finite");
     if (!std::isfinite(s.acc[i])) fail("column '" + header.columns[L.a[i]] + "' is not finite");
+    ranges::check(s.gyr[i], ranges::kGyroRadS, where, "column '" + header.columns[L.g[i]] + "'");
+    ranges::check(s.acc[i], ranges::kAccelMS2, where, "column '" + header.columns[L.a[i]] + "'");
   }
-  if (rec.has_mag) s.mag = {row[*L.mx], row[*L.my], row[*L.mz]};
-  if (L.temp) s.temp_c = row[*L.temp];
-  if (L.cable) s.cable_mm = row[*L.cable];
+  // Optional columns: an empty cell (NaN) is a missing value; anything else must be physical.
+  const auto optional = [&](std::size_t col, const ranges::Range& r) {
+    const double v = row[col];
+    if (!std::isnan(v)) ranges::check(v, r, where, "column '" + header.columns[col] + "'");
+    return v;
+  };
+  if (rec.has_mag) {
+    s.mag = {optional(*L.mx, ranges::kMagUT), optional(*L.my, ranges::kMagUT),
+             optional(*L.mz, ranges::kMagUT)};
+  }
+  if (L.temp) s.temp_c = optional(*L.temp, ranges::kTemperatureC);
+  if (L.cable) s.cable_mm = optional(*L.cable, ranges::kCableMm);
 }
 
 /// Sample rate from the median time step.
