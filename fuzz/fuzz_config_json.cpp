@@ -6,12 +6,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <exception>
 #include <string>
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/calib/calibration_file.hpp"
-#include "armtrack/core/error.hpp"
 #include "armtrack/io/recording.hpp"
 #include "armtrack/noise/noise_params_file.hpp"
 #include "armtrack/sim/imu_error_profile.hpp"

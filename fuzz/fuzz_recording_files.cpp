@@ -4,12 +4,8 @@
 // with InputError are fine; another exception, a crash or a sanitizer report is a defect.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
-#include <exception>
-#include <typeinfo>
 
-#include "armtrack/core/error.hpp"
 #include "armtrack/io/csv.hpp"
 #include "armtrack/io/imu_csv.hpp"
 #include "armtrack/io/recording.hpp"
