@@ -305,6 +305,38 @@ TEST_F(ServerTest, ApiRequestsAreCheckedBeforeTheHandler) {
       404);
 }
 
+// Tokens other than the session's go through ServerConfig::authenticate; the handler sees the
+// principal, and only a recognised token is ever set as the cookie.
+TEST_F(ServerTest, OtherTokensAuthenticateAsTheirPrincipal) {
+  ServerConfig cfg = config();
+  cfg.token_principal = {Role::patient, "session", "P01"};
+  const std::string therapist = "feedfacefeedfacefeedfacefeedface";
+  std::atomic<int> lookups{0};
+  cfg.authenticate = [&](std::string_view t) -> std::optional<Principal> {
+    ++lookups;
+    if (t == therapist) return Principal{Role::therapist, "dr-a", ""};
+    return std::nullopt;
+  };
+  cfg.api = [](const ApiRequest& r) -> ApiResponse {
+    return {200, "{\"role\":\"" + std::string(role_name(r.principal.role)) + "\",\"label\":\"" +
+                     r.principal.label + "\",\"patient\":\"" + r.principal.patient_code +
+                     "\",\"target\":\"" + r.target + "\"}"};
+  };
+  Server s(cfg);
+  const std::string mine = get(s, "/api/who?x=1", std::string("Authorization: Bearer ") + kToken + "\r\n");
+  EXPECT_NE(mine.find(R"({"role":"patient","label":"session","patient":"P01","target":"/api/who?x=1"})"),
+            std::string::npos)
+      << mine;
+  EXPECT_EQ(lookups.load(), 0) << "the session's own token needs no lookup";
+  const std::string theirs = get(s, "/api/who", "Authorization: Bearer " + therapist + "\r\n");
+  EXPECT_NE(theirs.find(R"("role":"therapist","label":"dr-a")"), std::string::npos) << theirs;
+  EXPECT_EQ(http_status(get(s, "/api/who?token=" + std::string(32, 'a'))), 401);
+  const std::string page = get(s, "/?token=" + therapist);
+  EXPECT_EQ(http_status(page), 200);
+  EXPECT_NE(page.find("Set-Cookie: armtrack_token=" + therapist), std::string::npos) << page;
+  EXPECT_EQ(log().find(therapist), std::string::npos) << "a token must never be logged";
+}
+
 // Events reach every viewer whatever its decimation, are never dropped for a lagging viewer, and
 // the retained one is sent to a viewer that connects later, right after the hello.
 TEST_F(ServerTest, EventsAreNotDecimatedAndRetainedOnesGreetNewViewers) {

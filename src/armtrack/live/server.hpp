@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "armtrack/core/error.hpp"
+#include "armtrack/live/principal.hpp"
 
 namespace armtrack::live {
 
@@ -26,6 +27,8 @@ struct ApiRequest {
   std::string method;  ///< GET, HEAD, PUT or POST
   std::string path;    ///< percent-decoded, e.g. "/api/trials"
   std::string body;
+  Principal principal;  ///< who sent it (the token's role)
+  std::string target;   ///< the raw request target, query included (for query_parameter)
 };
 
 /// The answer: an HTTP status and a JSON body (one line for errors: {"error": "..."}).
@@ -47,8 +50,14 @@ struct ServerConfig {
   std::filesystem::path web_root;
   /// node_modules with three/ and uplot/, served under /vendor/three/ and /vendor/uplot/.
   std::filesystem::path node_modules;
-  /// Access token every request must carry; empty disables the check (loopback only).
+  /// Access token every request must carry; empty disables the check (loopback only). It is
+  /// the token of the session's own patient: it authenticates as `token_principal`.
   std::string token;
+  Principal token_principal{Role::patient, "session", ""};
+  /// Other tokens (e.g. the store's access tokens, docs/streaming.md 'Security model'): the
+  /// principal a token belongs to, or empty when it is unknown or revoked. Called on the I/O
+  /// thread for a request whose token is not `token`; must be quick and thread-safe.
+  std::function<std::optional<Principal>(std::string_view token)> authenticate;
   /// Origins (scheme://host[:port]) allowed to open the stream and to PUT/POST, besides
   /// default_allowed_origins() of the listen address and port (security.hpp: loopback names,
   /// the listen address, for a wildcard address the interfaces and the host name). The Host

@@ -133,6 +133,23 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     return std::nullopt;
   }
 
+  /// The principal a request's token authenticates as: the session's own token first, then
+  /// ServerConfig::authenticate; without a session token (loopback only) a request with no
+  /// known token is the session's patient.
+  /// `matched` tells whether the token itself was recognised (only such a token becomes a cookie).
+  std::optional<Principal> principal_of(const std::optional<std::string>& token,
+                                        bool& matched) const {
+    const auto& cfg = impl_.cfg;
+    matched = true;
+    if (token && !cfg.token.empty() && secrets_equal(*token, cfg.token)) return cfg.token_principal;
+    if (token && cfg.authenticate) {
+      if (auto who = cfg.authenticate(*token)) return who;
+    }
+    matched = false;
+    if (cfg.token.empty()) return cfg.token_principal;
+    return std::nullopt;
+  }
+
   // The allow-list is fixed at start (ServerConfig::allowed_origins and the defaults of the
   // listen address); the request's own Host header is never trusted.
   bool origin_allowed(const Request& req) const {
@@ -146,11 +163,15 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     if (!path) return refuse(req, http::status::bad_request, "unsafe path", "bad path");
     bool from_query = false;
     const auto token = request_token(req, from_query);
-    if (!impl_.cfg.token.empty() && (!token || !secrets_equal(*token, impl_.cfg.token))) {
+    bool matched = false;
+    const auto who = principal_of(token, matched);
+    if (!who) {
       return refuse(req, http::status::unauthorized,
                     std::string(token ? "wrong" : "no") + " access token for " + *path,
                     "access token required (open the URL armtrack printed at start)");
     }
+    principal_ = *who;
+    token_shown_ = matched ? token : std::nullopt;
     if (!authenticated_) {
       authenticated_ = true;
       impl_.remove_pending(pending_id_);
@@ -202,8 +223,8 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     res.set("Content-Security-Policy",
             "default-src 'self'; connect-src 'self' ws: wss:; img-src 'self' data:; "
             "style-src 'self' 'unsafe-inline'; frame-ancestors 'none'");
-    if (from_query && !impl_.cfg.token.empty()) {
-      res.set(http::field::set_cookie, std::string(kTokenCookie) + "=" + impl_.cfg.token +
+    if (from_query && token_shown_) {
+      res.set(http::field::set_cookie, std::string(kTokenCookie) + "=" + *token_shown_ +
                                            "; Path=/; HttpOnly; SameSite=Strict" +
                                            (kIsTls<Stream> ? "; Secure" : ""));
     }
@@ -274,7 +295,8 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
     if (!impl_.cfg.api) return refuse_api(req, http::status::not_found, "no API at " + path);
     ApiResponse answer;
     try {
-      answer = impl_.cfg.api({std::string(req.method_string()), path, req.body()});
+      answer = impl_.cfg.api({std::string(req.method_string()), path, req.body(), principal_,
+                              std::string(req.target())});
     } catch (const std::exception& e) {
       impl_.log("API " + path + " failed: " + e.what());
       answer = {500, json_error("internal error")};
@@ -320,6 +342,8 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
   std::uint64_t pending_id_;
   Clock::time_point auth_deadline_;
   bool authenticated_ = false;
+  Principal principal_;                     // of the last authenticated request
+  std::optional<std::string> token_shown_;  // its token (set as the cookie when from the query)
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
 };
