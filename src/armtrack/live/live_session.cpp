@@ -109,6 +109,9 @@ void LiveSession::start() {
   }
   ServerConfig server_config = settings_.server;
   server_config.api = [training = training_.get(), this](const ApiRequest& request) {
+    for (const auto& route : settings_.api_routes) {
+      if (auto answer = route(request)) return *answer;
+    }
     return handle_training_api({training,
                                 [this] {
                                   Pipeline* p = running_pipeline_.load();

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <vector>
 #include <string>
 
 #include "armtrack/live/board_link.hpp"
@@ -37,6 +38,9 @@ struct LiveSessionSettings {
   /// Told about the run and its training (a session store); may be null; must outlive the
   /// session.
   TrainingObserver* observer = nullptr;
+  /// Further /api/ routes, asked in order before the training API (/api/trials, /api/plan,
+  /// /api/control); each is called on the server's I/O thread.
+  std::vector<ApiRoute> api_routes;
 };
 
 class LiveSession {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ struct ApiResponse {
   int status = 200;
   std::string body;
 };
+
+/// One part of the /api/ tree (e.g. /api/clinic/, /api/replay/): its answer, or empty when the
+/// path is not its own (the next route is asked).
+using ApiRoute = std::function<std::optional<ApiResponse>(const ApiRequest&)>;
 
 /// Default cap on simultaneous viewers (ServerConfig::max_viewers), from the measurement in
 /// bench/README.md, 'Live server under load'.
