@@ -49,7 +49,12 @@ json feed(LiveTraining& t, double& time, double seconds, const Vec3& hook) {
 
 ApiResponse call(const TrainingApi& api, const std::string& method, const std::string& path,
                  const std::string& body = "") {
-  return handle_training_api(api, {method, path, body});
+  ApiRequest request;
+  request.method = method;
+  request.path = path;
+  request.body = body;
+  request.target = path;
+  return handle_training_api(api, request);
 }
 
 TEST(LiveTraining, WorkspaceModeFollowsTheSegments) {
