@@ -420,6 +420,9 @@ TEST_F(ServerTest, IdleConnectionsWithoutTokenAreLimitedPerAddressAndTimedOut) {
   int timed_out = 0;
   for (int fd : idle) timed_out += closed_by_server(fd, 2500ms) ? 1 : 0;
   EXPECT_EQ(timed_out, 10) << "the 4 admitted idle ones are closed after auth_timeout";
+  // Beast closes the socket at the timeout before the handler that logs it runs.
+  for (int i = 0; i < 200 && log().find("no complete request within") == std::string::npos; ++i)
+    std::this_thread::sleep_for(10ms);
   EXPECT_NE(log().find("no complete request within 2000 ms"), std::string::npos) << log();
   for (int fd : idle) ::close(fd);
   s.publish(std::make_shared<const std::string>("after"), 0);
