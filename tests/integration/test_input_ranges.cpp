@@ -124,6 +124,9 @@ TEST_F(InputRanges, CalibrateRefusesDegenerateInputAndWritesNothing) {
                  {"cal.json: not written", "accepted range", "degenerate input"}, out);
   expect_refused("calibrate flip" + s + s + " --output " + out,
                  {"cal.json: not written", "acc_offset[2] = 9.81", "accepted range"}, out);
+  // A temperature calibration on a recording whose temperature never changed (25 °C throughout).
+  expect_refused("calibrate temperature" + s + " --output " + out,
+                 {"still.csv", "the temperature changed by only 0.00 °C", "at least 2 °C"}, out);
   std::ofstream(dir_ / "cable.csv") << "zero_lsb,open_lsb,measured_mm\n100,455,10\n101,456,10\n";
   expect_refused("calibrate cable --input " + at("cable.csv") + " --r-cable 0 --output " + out,
                  {"--r-cable"}, out, 2);

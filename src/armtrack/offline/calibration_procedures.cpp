@@ -1,5 +1,6 @@
 #include "armtrack/offline/calibration_procedures.hpp"
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <filesystem>
@@ -77,6 +78,16 @@ calib::Calibration temperature_calibration(const CalibrationStart& a, const Repo
   for (const auto& s : rec.samples) {
     time.push_back(s.t);
     t.push_back(s.temp_c);
+  }
+  // A slope needs a temperature change: below kMinTemperatureSpanC (≈ 14 steps of the ADIS16350's
+  // 0.14 °C temperature output) quantisation and bias wander decide the fit, not the temperature.
+  const auto [t_min, t_max] = std::minmax_element(t.begin(), t.end());
+  const double span = t.empty() ? 0.0 : *t_max - *t_min;
+  if (!(span >= kMinTemperatureSpanC)) {
+    throw InputError(a.inputs[0] + ": the temperature changed by only " + text("%.2f", span) +
+                     " °C; a temperature calibration needs at least " +
+                     text("%.0f", kMinTemperatureSpanC) +
+                     " °C (warm or cool the board while it records, thesis §4.2.1)");
   }
   std::vector<std::vector<double>> channels(6);
   for (int k = 0; k < 6; ++k)

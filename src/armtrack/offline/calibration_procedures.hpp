@@ -25,7 +25,11 @@ using ReportLine = std::function<void(const std::string&)>;
 /// samples when non-zero. Throws InputError for an unreadable or too short recording.
 calib::Calibration gyro_bias_calibration(const CalibrationStart& start, std::size_t power_up,
                                          const ReportLine& report = {});
-/// Temperature coefficients per axis (after undoing the sense elements' thermal lag).
+/// Smallest change of the temperature reading, °C, a temperature calibration accepts.
+inline constexpr double kMinTemperatureSpanC = 2.0;
+
+/// Temperature coefficients per axis (after undoing the sense elements' thermal lag). Throws
+/// InputError when the temperature changed by less than kMinTemperatureSpanC.
 calib::Calibration temperature_calibration(const CalibrationStart& start,
                                            const ReportLine& report = {});
 /// Accelerometer offset by the flip test: inputs[0] before, inputs[1] after the flip.
