@@ -31,7 +31,8 @@ Quat chain_quat(int k, double t) {
 
 /// A trial folder in the dataset's format (error-free IMUs, no kinematic acceleration); optical
 /// frames are the segments' frames turned by a constant per segment (the optical markers' frame).
-void write_trial(const std::filesystem::path& dir, double seconds) {
+/// `omc_offset`: optical clock − IMU clock, s (optical frame i shows the instant i / 30 − offset).
+void write_trial(const std::filesystem::path& dir, double seconds, double omc_offset = 0.0) {
   std::filesystem::create_directories(dir);
   for (const char* name : {"imu_rigid.csv", "imu_nonrigid.csv"}) {
     std::ofstream f(dir / name);
@@ -66,7 +67,8 @@ void write_trial(const std::filesystem::path& dir, double seconds) {
   f << "\n";
   for (int i = 0; i < static_cast<int>(seconds * kOmcRate); ++i) {
     for (int k = 0; k < 5; ++k) {
-      const Quat q = chain_quat(k, i / kOmcRate) * quat_from_rotvec(Vec3(0.1 * k, -0.2, 0.3));
+      const Quat q =
+          chain_quat(k, i / kOmcRate - omc_offset) * quat_from_rotvec(Vec3(0.1 * k, -0.2, 0.3));
       if (k == 2 && i % 7 == 3) {
         f << (k == 0 ? "" : ",") << ",,,";  // occluded
       } else {
@@ -153,6 +155,17 @@ TEST(RingEval, ScoresAHingeScaleErrorAsItsShareOfTheMotion) {
   EXPECT_NEAR(s.joint_rotation_rms, std::sqrt(sum_err2 / n), 2e-3);
   const double sd = std::sqrt(sum_d2 / n - std::pow(sum_d / n, 2));
   EXPECT_NEAR(s.hinge_rms, 0.1 * sd, 2e-3);
+}
+
+TEST(RingEval, MeasuresTheClockOffsetOfTheOpticalFrames) {
+  // The gyro samples are the rates at their instants; integrated forward, each covers the
+  // interval after it, so the measured offset carries up to half a sample period (12.5 ms).
+  for (const double offset : {0.0, 0.06, -0.1}) {
+    testing::TempDir tmp;
+    write_trial(tmp / "trial1", 20.0, offset);
+    const io::RingTrial trial = io::read_ring_trial(tmp / "trial1");
+    EXPECT_NEAR(ring_time_offset(trial.rigid, trial), offset, 0.0135) << offset;
+  }
 }
 
 TEST(RingEval, RunsEveryPairAndAttachmentWithTheBaselines) {

@@ -3,10 +3,13 @@
 // DIR`: joint-rotation errors of the arm tracker and of independent filters on the RING dataset's
 // real recordings (docs/arm.md, 'Real recordings').
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/core/error.hpp"
 #include "armtrack/core/output_file.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/offline/broad_eval.hpp"
@@ -59,9 +62,20 @@ int run_eval_broad(const std::string& dir, const std::vector<std::string>& filte
   return 0;
 }
 
+/// `--time-offset`: "auto" (NaN: measured) or seconds within ±1 s.
+double parse_time_offset(const std::string& text) {
+  if (text == "auto") return kNaN;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(std::abs(v) <= 1.0))
+    throw UsageError("--time-offset: expected 'auto' or seconds within +-1, got '" + text + "'");
+  return v;
+}
+
 int run_eval_ring(const std::string& dir, const std::string& start, double warmup,
-                  const std::string& convert) {
+                  const std::string& convert, double time_offset) {
   offline::RingEvaluation eval;
+  eval.time_offset_s = time_offset;
   eval.dir = dir;
   eval.start = start;
   eval.warmup_s = warmup;
@@ -76,10 +90,11 @@ int run_eval_ring(const std::string& dir, const std::string& start, double warmu
   std::printf(
       "RING joint-rotation error, degrees: RMS over t >= t0 of |angle of the forearm's rotation "
       "relative to the upper arm since t0| tracked vs optical; hinge = joint-angle change error, "
-      "constant offset removed; t0 = %.0f s warm-up (or the tracker's calibration, if later)\n",
+      "constant offset removed; t0 = %.0f s warm-up (or the tracker's calibration, if later); "
+      "dt = optical clock - IMU clock, ms\n",
       warmup);
-  std::printf("%-10s %-10s %-9s %-13s %8s %8s %6s %8s %6s\n", "trial", "pair", "attach", "method",
-              "joint", "hinge", "t0", "t_calib", "conf");
+  std::printf("%-10s %-10s %-9s %-13s %8s %8s %6s %5s %8s %6s\n", "trial", "pair", "attach",
+              "method", "joint", "hinge", "t0", "dt", "t_calib", "conf");
   for (const auto& s : res.scores) {
     if (!s.calibrated) {
       std::printf("%-10s %-10s %-9s %-13s %s\n", s.trial.c_str(), s.pair.c_str(),
@@ -87,13 +102,14 @@ int run_eval_ring(const std::string& dir, const std::string& start, double warmu
       continue;
     }
     if (s.method == "tracker")
-      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %8.1f %6.2f\n", s.trial.c_str(),
-                  s.pair.c_str(), s.attachment.c_str(), s.method.c_str(),
-                  deg(s.joint_rotation_rms), deg(s.hinge_rms), s.t0, s.calibrated_t, s.confidence);
+      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %5.0f %8.1f %6.2f\n",
+                  s.trial.c_str(), s.pair.c_str(), s.attachment.c_str(), s.method.c_str(),
+                  deg(s.joint_rotation_rms), deg(s.hinge_rms), s.t0, 1e3 * s.time_offset,
+                  s.calibrated_t, s.confidence);
     else
-      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f\n", s.trial.c_str(), s.pair.c_str(),
-                  s.attachment.c_str(), s.method.c_str(), deg(s.joint_rotation_rms),
-                  deg(s.hinge_rms), s.t0);
+      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %5.0f\n", s.trial.c_str(),
+                  s.pair.c_str(), s.attachment.c_str(), s.method.c_str(),
+                  deg(s.joint_rotation_rms), deg(s.hinge_rms), s.t0, 1e3 * s.time_offset);
   }
   std::vector<std::string> methods;
   for (const auto& s : res.scores)
@@ -157,10 +173,15 @@ const Registration reg{
           ->check(CLI::Range(0.0, 600.0));
       ring->add_option("--convert", *convert,
                        "Also write each pair's imu.csv, arm.json and optical.csv under this folder");
+      auto time_offset = std::make_shared<std::string>("auto");
+      ring->add_option("--time-offset", *time_offset,
+                       "Optical clock minus IMU clock, s, or 'auto' (default): measured per "
+                       "stream from the segments' rate magnitudes, the same for every method");
       sub.require_subcommand(1);
       return [=]() -> int {
         if (ring->parsed())
-          return run_eval_ring(*ring_dir, *start, *warmup, *convert);
+          return run_eval_ring(*ring_dir, *start, *warmup, *convert,
+                               parse_time_offset(*time_offset));
         return run_eval_broad(*dir, *filters, *mode, *output, *decimate);
       };
     }};

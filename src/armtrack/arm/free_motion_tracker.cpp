@@ -64,13 +64,16 @@ bool FreeMotionTracker::at_rest() const {
 }
 
 double FreeMotionTracker::hinge_angle() const {
-  return hinge_ ? hinge_->angle() : 0.0;
+  return hinge_ ? hinge_->angle() - last_rate_ / config_.rate_hz : 0.0;
 }
 
 Quat FreeMotionTracker::sensor(int k) const {
-  const Quat qu = filter_[0]->quat6d();
+  // The filters have integrated this sample's rate over the interval after it; the pose at the
+  // sample's instant is one step back along that rate (for the hinge: θ − θ̇·dt).
+  const double dt = 1.0 / config_.rate_hz;
+  const Quat qu = filter_[0]->quat6d() * quat_from_rotvec(-dt * last_w_[0]);
   if (k == 0 || !hinge_) return (heading_ * qu).normalized();
-  return (heading_ * qu * hinge_->relative()).normalized();
+  return (heading_ * qu * hinge_->relative_at(hinge_->angle() - dt * last_rate_)).normalized();
 }
 
 Quat FreeMotionTracker::segment(int k) const {
@@ -81,8 +84,10 @@ void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<
   for (std::size_t k = 0; k < 2; ++k) filter_[k]->update(gyr[k], acc[k], nullptr);
   const Record r{gyr[0] - gyro_bias(0), gyr[1] - gyro_bias(1), up(0), up(1)};
   ++samples_;
+  last_w_ = {r.w1, r.w2};
   if (cal_.done) {
     hinge_->update(r.w1, r.w2, r.up1, r.up2);
+    last_rate_ = hinge_->rate(r.w1, r.w2);
     return;
   }
   buffer_.push_back(r);

@@ -69,7 +69,7 @@ class FreeMotionTracker {
   /// angle); tracking starts at 1.
   double confidence() const { return confidence_; }
   const FreeMotionCalibration& calibration() const { return cal_; }
-  /// Segment → body (valid while tracking).
+  /// Segment → body at the last sample's instant (valid while tracking).
   Quat segment(int k) const;
   /// Sensor → body (valid while tracking).
   Quat sensor(int k) const;
@@ -96,6 +96,8 @@ class FreeMotionTracker {
   std::unique_ptr<HingeAngleFilter> hinge_;
   double confidence_ = 0;
   Quat heading_ = Quat::Identity();  // earth → body
+  std::array<Vec3, 2> last_w_{Vec3::Zero(), Vec3::Zero()};  // this sample's rates, bias removed
+  double last_rate_ = 0;                                     // this sample's hinge rate, rad/s
   std::array<Quat, 2> mounting_{Quat::Identity(), Quat::Identity()};
   FreeMotionCalibration cal_;
 };

@@ -36,8 +36,8 @@ void HingeAngleFilter::init(double theta, double sigma) {
   nis_count_ = 0;
 }
 
-Quat HingeAngleFilter::relative() const {
-  return (r0_ * quat_from_rotvec(j2_ * theta_)).normalized();
+Quat HingeAngleFilter::relative_at(double theta) const {
+  return (r0_ * quat_from_rotvec(j2_ * theta)).normalized();
 }
 
 bool HingeAngleFilter::gravity_angle(const Vec3& up1, const Vec3& up2, double* theta,
@@ -55,7 +55,7 @@ bool HingeAngleFilter::gravity_angle(const Vec3& up1, const Vec3& up2, double* t
 
 void HingeAngleFilter::update(const Vec3& w1, const Vec3& w2, const Vec3& up1, const Vec3& up2) {
   // Predict: θ ← θ + (j2·ω2 − j1·ω1 − b)·dt.
-  theta_ += (j2_.dot(w2) - j1_.dot(w1) - bias_) * dt_;
+  theta_ += rate(w1, w2) * dt_;
   Eigen::Matrix2d F;
   F << 1.0, -dt_, 0.0, 1.0;
   P_ = F * P_ * F.transpose();

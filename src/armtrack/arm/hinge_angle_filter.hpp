@@ -38,8 +38,11 @@ class HingeAngleFilter {
   double angle() const { return theta_; }
   double angle_sigma() const { return std::sqrt(P_(0, 0)); }
   double rate_bias() const { return bias_; }
-  /// Sensor 2 → sensor 1 at the current angle.
-  Quat relative() const;
+  /// Sensor 2 → sensor 1 at the current angle, or at angle `theta`.
+  Quat relative() const { return relative_at(theta_); }
+  Quat relative_at(double theta) const;
+  /// The hinge rate the gyros give, bias removed: j2·ω2 − j1·ω1 − b, rad/s.
+  double rate(const Vec3& w1, const Vec3& w2) const { return j2_.dot(w2) - j1_.dot(w1) - bias_; }
   /// Mean normalised innovation squared of the gravity updates so far (1 for a consistent model),
   /// and how many there were.
   double mean_nis() const { return nis_count_ > 0 ? nis_sum_ / nis_count_ : 0.0; }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "armtrack/arm/start_calibration.hpp"
@@ -140,9 +141,10 @@ RingPairRecording ring_pair_recording(const io::RingImuStream& imu, const RingPa
 
 RingScore score_relative(const std::vector<Quat>& upper, const std::vector<Quat>& fore,
                          double rate_hz, const io::RingTrial& trial, const RingPair& pair,
-                         double t0) {
+                         double t0, double time_offset) {
   RingScore s;
   s.t0 = t0;
+  s.time_offset = time_offset;
   const auto& ou = trial.omc_quat[static_cast<std::size_t>(pair.upper)];
   const auto& of = trial.omc_quat[static_cast<std::size_t>(pair.fore)];
   std::vector<Quat> dt, dopt;
@@ -151,7 +153,7 @@ RingScore score_relative(const std::vector<Quat>& upper, const std::vector<Quat>
   for (std::size_t i = 0; i < upper.size() && i < fore.size(); ++i) {
     const double t = static_cast<double>(i) / rate_hz;
     if (t < t0) continue;
-    const double frame = t * trial.omc_rate_hz;
+    const double frame = (t + time_offset) * trial.omc_rate_hz;
     const Quat qu = optical_at(ou, frame), qf = optical_at(of, frame);
     if (!qu.coeffs().allFinite() || !qf.coeffs().allFinite()) continue;
     const Quat rel_o = qu.conjugate() * qf;
@@ -189,6 +191,61 @@ RingScore score_relative(const std::vector<Quat>& upper, const std::vector<Quat>
   return s;
 }
 
+double ring_time_offset(const io::RingImuStream& imu, const io::RingTrial& trial, double max_s) {
+  // Per segment and optical frame pair (i, i + w): the rotation angle between the two optical
+  // orientations, and the gyro's over the same span of IMU time (integrated, interpolated at the
+  // ends); both are frame-free, so the mountings do not enter. The lag minimising the squared
+  // difference over all segments and spans is the clock offset.
+  constexpr double kSpan = 0.5;  // s: long against the sample periods, short against gyro drift
+  const auto w = static_cast<std::size_t>(std::lround(kSpan * trial.omc_rate_hz));
+  const double dt_i = 1.0 / imu.rate_hz;
+  const std::size_t segments = std::min(trial.omc_quat.size(), imu.gyr.size());
+  // Gyro orientation (sensor → start) at every IMU sample, per segment, for the integrations.
+  std::vector<std::vector<Quat>> att(segments);
+  for (std::size_t k = 0; k < segments; ++k) {
+    Quat q = Quat::Identity();
+    att[k].reserve(imu.size());
+    for (std::size_t j = 0; j < imu.size(); ++j) {
+      att[k].push_back(q);
+      q = (q * quat_from_rotvec(imu.gyr[k][j] * dt_i)).normalized();
+    }
+  }
+  const auto att_at = [&](std::size_t k, double t) {
+    const double x = t * imu.rate_hz;
+    if (x < 0) return Quat(kNaN, kNaN, kNaN, kNaN);
+    const auto j = static_cast<std::size_t>(x);
+    if (j + 1 >= att[k].size()) return Quat(kNaN, kNaN, kNaN, kNaN);
+    return att[k][j].slerp(x - static_cast<double>(j), att[k][j + 1]).normalized();
+  };
+  const auto cost_at = [&](double lag) {
+    double sum = 0;
+    long n = 0;
+    for (std::size_t k = 0; k < segments; ++k) {
+      const auto& q = trial.omc_quat[k];
+      for (std::size_t i = 0; i + w < q.size(); i += w / 2) {
+        if (!q[i].coeffs().allFinite() || !q[i + w].coeffs().allFinite()) continue;
+        const double t = static_cast<double>(i) / trial.omc_rate_hz - lag;
+        const Quat a = att_at(k, t), b = att_at(k, t + kSpan);
+        if (!a.coeffs().allFinite() || !b.coeffs().allFinite()) continue;
+        const double e = rotation_angle(q[i].conjugate() * q[i + w]) -
+                         rotation_angle(a.conjugate() * b);
+        sum += e * e;
+        ++n;
+      }
+    }
+    return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::infinity();
+  };
+  double best = 0, best_cost = std::numeric_limits<double>::infinity();
+  for (double lag = -max_s; lag <= max_s + 1e-12; lag += 0.001) {
+    const double c = cost_at(lag);
+    if (c < best_cost) {
+      best_cost = c;
+      best = lag;
+    }
+  }
+  return best;
+}
+
 RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluationHooks& hooks) {
   const auto dirs = io::ring_trial_dirs(eval.dir);
   for (const auto& f : eval.filters) {
@@ -203,6 +260,8 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
     for (const bool rigid : {true, false}) {
       const io::RingImuStream& imu = rigid ? trial.rigid : trial.nonrigid;
       const std::string attachment = rigid ? "rigid" : "nonrigid";
+      const double offset = std::isfinite(eval.time_offset_s) ? eval.time_offset_s
+                                                              : ring_time_offset(imu, trial);
       for (const RingPair& pair : ring_pairs()) {
         if (hooks.interrupted && hooks.interrupted()) return res;
         if (hooks.progress) hooks.progress(trial.name + " " + pair.name() + " " + attachment);
@@ -225,11 +284,17 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
           for (std::size_t i = 0; i < rec.upper_arm.size(); ++i) {
             fu->update(rec.upper_arm[i].gyr, rec.upper_arm[i].acc, nullptr);
             ff->update(rec.forearm[i].gyr, rec.forearm[i].acc, nullptr);
-            qu.push_back(fu->quat());
-            qf.push_back(ff->quat());
+            // At the sample's instant, as the tracker reports it: the filter has integrated
+            // this sample's rate over the interval after it.
+            const double dt = 1.0 / imu.rate_hz;
+            qu.push_back(fu->quat() *
+                         quat_from_rotvec(-dt * (rec.upper_arm[i].gyr - fu->gyro_bias())));
+            qf.push_back(ff->quat() *
+                         quat_from_rotvec(-dt * (rec.forearm[i].gyr - ff->gyro_bias())));
           }
           res.scores.push_back(
-              label(score_relative(qu, qf, imu.rate_hz, trial, pair, eval.warmup_s), name + "-6d"));
+              label(score_relative(qu, qf, imu.rate_hz, trial, pair, eval.warmup_s, offset),
+                    name + "-6d"));
         }
         // (b) The arm tracker (segment → body; the segment frames are constant once calibrated).
         arm::ArmTracker tracker(rec.config, eval.params);
@@ -248,13 +313,15 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
         }
         RingScore s;
         if (std::isfinite(t_cal)) {
-          s = score_relative(qu, qf, imu.rate_hz, trial, pair, std::max(eval.warmup_s, t_cal));
+          s = score_relative(qu, qf, imu.rate_hz, trial, pair, std::max(eval.warmup_s, t_cal),
+                             offset);
           s.calibrated_t = t_cal;
           s.confidence = confidence;
         } else {
           s.calibrated = false;
           s.joint_rotation_rms = s.hinge_rms = kNaN;
           s.calibrated_t = kNaN;
+          s.time_offset = offset;
         }
         res.scores.push_back(label(s, "tracker"));
       }

@@ -40,6 +40,9 @@ struct RingEvaluation {
   std::vector<std::string> filters{"armtrack", "vqf"};  ///< baseline orientation filters (6-D)
   std::string start = "free-motion";                    ///< the tracker's start path
   double warmup_s = 10.0;                               ///< scoring starts after this, s
+  /// Optical time minus IMU time of the same instant, s (NaN: measured per stream with
+  /// ring_time_offset). The same for every method: it aligns the reference, not the estimate.
+  double time_offset_s = kNaN;
   arm::ArmTrackerParams params;                         ///< tracker tuning
   std::filesystem::path convert_dir;                    ///< if set: write each pair's CSVs here
 };
@@ -57,6 +60,7 @@ struct RingScore {
   bool calibrated = true;   ///< false: the tracker never became confident (not scored)
   double calibrated_t = 0;  ///< tracker: time tracking started, s
   double confidence = 0;    ///< tracker: calibration confidence at that time, 0..1
+  double time_offset = 0;   ///< optical time − IMU time used for this stream, s
 };
 
 struct RingEvaluationResult {
@@ -72,10 +76,18 @@ struct RingEvaluationHooks {
 
 /// Relative-rotation scores of two series of upper-arm and forearm orientations (any frames,
 /// constant per series; one per IMU sample at `rate_hz`) against the optical ones of the trial.
-/// Samples before `t0` and optical frames with a segment unseen are skipped.
+/// Samples before `t0` and optical frames with a segment unseen are skipped. IMU sample i is
+/// compared with the optical orientation at i / rate_hz + `time_offset` s.
 RingScore score_relative(const std::vector<Quat>& upper, const std::vector<Quat>& fore,
                          double rate_hz, const io::RingTrial& trial, const RingPair& pair,
-                         double t0);
+                         double t0, double time_offset = 0.0);
+
+/// The clock offset between an IMU stream and the optical frames (optical time − IMU time of the
+/// same instant, s), independent of any estimator: the lag in [−max_s, max_s], to 1 ms, at which
+/// each segment's rotation angle over 0.5-s spans, optical vs integrated gyro (both frame-free),
+/// agree best in the least-squares sense over all segments.
+double ring_time_offset(const io::RingImuStream& imu, const io::RingTrial& trial,
+                        double max_s = 0.2);
 
 /// Throws InputError for a missing folder or a bad trial, UsageError for an unknown filter.
 RingEvaluationResult evaluate_ring(const RingEvaluation& eval,
