@@ -129,6 +129,66 @@ TEST(FreeMotion, RecoversAMountingFarFromNominalAndTracksTheJoint) {
     EXPECT_LT(axis_error_deg(j1, p.upper_mounting.conjugate() * Vec3::UnitX()), 3.0) << seed;
     EXPECT_LT(axis_error_deg(j2, p.fore_mounting.conjugate() * Vec3::UnitX()), 3.0) << seed;
     EXPECT_LT(worst, 3.0) << "seed " << seed;
+    EXPECT_EQ(tracker.free_motion()->slips(), 0) << "seed " << seed;
+  }
+}
+
+TEST(FreeMotion, AStrapSlipMidSessionIsDetectedAndTheMountingReEstimated) {
+  // From t_slip the forearm sensor sits 35° further turned on its segment (its samples rotated;
+  // the lever arm's change is left out): the tracker must notice, say `calibrating` again,
+  // re-estimate the mounting from the motion after the slip and track within the bound again.
+  constexpr double kSlip = 30.0;
+  for (std::uint64_t seed : {1u, 2u}) {
+    sim::HingeChainParams p = mis_mounted(seed);
+    p.duration_s = 70.0;
+    const auto s = sim::hinge_chain_session(p);
+    const Quat slip = quat_from_rotvec(deg_to_rad(35.0) * Vec3(0.3, -0.4, 1.0).normalized());
+    ArmTracker tracker(free_motion_config(p.rate_hz));
+    double detected = -1, retracked = -1, worst = 0, sum2 = 0;
+    int n = 0;
+    Quat ref_track = Quat::Identity(), ref_true = Quat::Identity();
+    for (const auto& x : s) {
+      ImuSample f = imu(x.fore_gyr, x.fore_acc, x.t);
+      Quat fore_true = x.fore_sensor;
+      if (x.t >= kSlip) {
+        f.gyr = slip * f.gyr;  // v_new_sensor = slip · v_old_sensor
+        f.acc = slip * f.acc;
+        fore_true = x.fore_sensor * slip.conjugate();
+      }
+      const ArmPose& pose = tracker.update(imu(x.upper_gyr, x.upper_acc, x.t), f);
+      if (x.t < kSlip) continue;
+      if (detected < 0) {
+        if (pose.calibration == CalibrationState::kCalibrating) detected = x.t;
+        continue;
+      }
+      if (pose.calibration != CalibrationState::kTracking) {
+        ASSERT_LT(retracked, 0) << "seed " << seed << ": calibrating again at " << x.t;
+        continue;
+      }
+      const Quat rel_track = pose.upper_arm.conjugate() * pose.forearm;
+      const Quat rel_true = x.upper_sensor.conjugate() * fore_true;
+      if (retracked < 0) {
+        retracked = x.t;
+        ref_track = rel_track;
+        ref_true = rel_true;
+      }
+      const double e = rotation_angle(ref_track.conjugate() * rel_track) -
+                       rotation_angle(ref_true.conjugate() * rel_true);
+      worst = std::max(worst, std::abs(rad_to_deg(e)));
+      sum2 += std::pow(rad_to_deg(e), 2);
+      ++n;
+    }
+    ASSERT_GT(detected, 0) << "seed " << seed << ": slip not detected";
+    EXPECT_LT(detected - kSlip, 10.0) << "seed " << seed;
+    ASSERT_GT(retracked, 0) << "seed " << seed << ": never tracking again";
+    EXPECT_LT(retracked - detected, 10.0) << "seed " << seed;
+    EXPECT_EQ(tracker.free_motion()->slips(), 1) << "seed " << seed;
+    const Vec3 j2 = tracker.calibration().forearm_mounting.row(0).transpose();
+    EXPECT_LT(axis_error_deg(j2, slip * (p.fore_mounting.conjugate() * Vec3::UnitX())), 3.0)
+        << "seed " << seed;
+    // The joint-rotation bound (RMS, as on the real recordings) and no gross error.
+    EXPECT_LT(std::sqrt(sum2 / n), 3.0) << "seed " << seed;
+    EXPECT_LT(worst, 6.0) << "seed " << seed;
   }
 }
 

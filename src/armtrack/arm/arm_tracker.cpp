@@ -95,11 +95,13 @@ struct ArmTracker::Impl {
     free->update(s.gyr, s.acc);
     pose.at_rest = free->at_rest();
     if (!free->tracking()) {
+      // Also after a detected strap slip: the mountings are being re-estimated.
       pose.calibration = CalibrationState::kCalibrating;
       pose.calibration_progress = pose.calibration_confidence = free->confidence();
       return pose;
     }
-    if (!calibration.done) {
+    if (free_calibrations != free->calibrations()) {
+      free_calibrations = free->calibrations();
       const FreeMotionCalibration& c = free->calibration();
       calibration.done = true;
       calibration.upper_arm_mounting = c.upper_arm_mounting;
@@ -208,6 +210,7 @@ struct ArmTracker::Impl {
   ArmPose pose;
   CalibrationResult calibration;
   std::unique_ptr<FreeMotionTracker> free;  // the free-motion start, else nullptr
+  int free_calibrations = 0;                // free->calibrations() already copied
 };
 
 ArmTracker::ArmTracker(const ArmConfig& config, const ArmTrackerParams& params)

@@ -82,12 +82,15 @@ Quat FreeMotionTracker::segment(int k) const {
 
 void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc) {
   for (std::size_t k = 0; k < 2; ++k) filter_[k]->update(gyr[k], acc[k], nullptr);
-  const Record r{gyr[0] - gyro_bias(0), gyr[1] - gyro_bias(1), up(0), up(1)};
+  const bool gravity = samples_ >= no_gravity_until_;
+  const Record r{gyr[0] - gyro_bias(0), gyr[1] - gyro_bias(1),
+                 gravity ? up(0) : Vec3::Zero().eval(), gravity ? up(1) : Vec3::Zero().eval()};
   ++samples_;
   last_w_ = {r.w1, r.w2};
   if (cal_.done) {
     hinge_->update(r.w1, r.w2, r.up1, r.up2);
     last_rate_ = hinge_->rate(r.w1, r.w2);
+    watch_for_slip(r);
     return;
   }
   buffer_.push_back(r);
@@ -116,6 +119,46 @@ void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<
     since_estimate_ = 0;
     estimate();
   }
+}
+
+void FreeMotionTracker::watch_for_slip(const Record& r) {
+  if (!(r.w1.norm() > p_.motion_rate || r.w2.norm() > p_.motion_rate)) return;
+  const Vec3& j1 = cal_.axes.j1;
+  const Vec3& j2 = cal_.axes.j2;
+  const double n1 = r.w1.cross(j1).norm(), n2 = r.w2.cross(j2).norm();
+  const double v = r.up1.dot(j1) - r.up2.dot(j2);
+  const double a = 1.0 / (p_.slip_window_s * config_.rate_hz);
+  slip_e2_ += a * ((n1 - n2) * (n1 - n2) - slip_e2_);
+  slip_s2_ += a * (0.25 * (n1 + n2) * (n1 + n2) - slip_s2_);
+  slip_v2_ += a * (v * v - slip_v2_);
+  const double ratio = std::sqrt(slip_e2_ / std::max(slip_s2_, 1e-12));
+  const bool off = ratio > std::max(p_.slip_ratio_factor * ratio_cal_, p_.slip_ratio_min) ||
+                   std::sqrt(slip_v2_) > std::max(p_.slip_ratio_factor * vertical_cal_,
+                                                  p_.slip_vertical);
+  slip_count_ = off ? slip_count_ + 1 : 0;
+  if (static_cast<double>(slip_count_) >= p_.slip_hold_s * config_.rate_hz) {
+    ++slips_;
+    restart_calibration();
+  }
+}
+
+void FreeMotionTracker::restart_calibration() {
+  // The mountings are re-estimated from the motion after the slip only; the filters (biases)
+  // keep running. The slipped sensor's filter holds a wrong inclination until its accelerometer
+  // correction has caught up (two of its time constants): until then the samples carry no
+  // gravity (up = 0), so neither the axis fit's gravity term nor the sign test uses them.
+  no_gravity_until_ = samples_ + static_cast<std::size_t>(
+                                     2.0 * fusion::armtrack_params().tau_acc * config_.rate_hz);
+  cal_ = FreeMotionCalibration{};
+  hinge_.reset();
+  axes_ = JointAxisEstimate{};
+  buffer_.clear();
+  for (auto* v : {&w1s_, &w2s_, &up1s_, &up2s_}) v->clear();
+  stride_ = 1;
+  stride_count_ = since_estimate_ = informative_ = 0;
+  confidence_ = 0;
+  last_rate_ = 0;
+  slip_count_ = 0;
 }
 
 void FreeMotionTracker::estimate() {
@@ -179,6 +222,21 @@ void FreeMotionTracker::estimate() {
   heading_ = hn > kMinHorizontalHinge ? quat_about_z(-std::atan2(h.y(), h.x())) : Quat::Identity();
   confidence_ = 1.0;
   cal_.done = true;
+  ++calibrations_;
+  ratio_cal_ = axes_.residual_rms / std::max(axes_.signal_rms, 1e-9);
+  slip_e2_ = axes_.residual_rms * axes_.residual_rms;
+  slip_s2_ = axes_.signal_rms * axes_.signal_rms;
+  // The vertical mismatch of the fitted axes over the samples they were fitted to.
+  double v2 = 0;
+  long nv = 0;
+  for (std::size_t i = 0; i < up1s_.size(); ++i) {
+    if (up1s_[i].isZero() || up2s_[i].isZero()) continue;
+    v2 += std::pow(up1s_[i].dot(j1) - up2s_[i].dot(j2), 2);
+    ++nv;
+  }
+  vertical_cal_ = nv > 0 ? std::sqrt(v2 / static_cast<double>(nv)) : 0.0;
+  slip_v2_ = vertical_cal_ * vertical_cal_;
+  slip_count_ = 0;
   cal_.confidence = confidence_;
   cal_.t = static_cast<double>(samples_) / config_.rate_hz;
   buffer_.clear();

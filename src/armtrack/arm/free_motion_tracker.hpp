@@ -39,6 +39,18 @@ struct FreeMotionParams {
   double angle_sigma_max = 0.05;  ///< confident: σ of the hinge angle below this, rad
   double buffer_s = 60.0;         ///< samples replayed into the hinge filter at the start, s
   HingeAngleFilterParams hinge;   ///< its rate_hz is set from arm.json
+  /// Strap slip (a mounting change while tracking): the hinge fit is watched over this much
+  /// informative motion (exponential window), s.
+  double slip_window_s = 2.0;
+  /// Slip: the window's Seel residual ratio above this many times the one at calibration and at
+  /// least `slip_ratio_min` (the joint no longer behaves as the calibrated hinge), or the RMS of
+  /// up1·j1 − up2·j2 above as many times its value at calibration and at least `slip_vertical`
+  /// (3σ of the axis fit's gravity term: the two sides no longer see the same axis), for
+  /// `slip_hold_s` of informative motion in a row.
+  double slip_ratio_factor = 3.0;
+  double slip_ratio_min = 0.3;
+  double slip_vertical = 0.15;
+  double slip_hold_s = 2.0;
   /// Weights of the axis fit's two terms: Seel's gyro term and the hinge's vertical component.
   double axis_gyro_sigma = 0.3;      ///< rad/s
   double axis_gravity_sigma = 0.05;  ///< −
@@ -65,6 +77,11 @@ class FreeMotionTracker {
   void update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc);
 
   bool tracking() const { return cal_.done; }
+  /// How many times tracking has started (1 after the first calibration; +1 after each
+  /// re-calibration that followed a detected strap slip).
+  int calibrations() const { return calibrations_; }
+  /// Detected strap slips so far (each restarts the calibration; the 6-D filters keep running).
+  int slips() const { return slips_; }
   /// 0..1: the weakest of the calibration's criteria (motion seen, axes' σ, hinge fit, signs,
   /// angle); tracking starts at 1.
   double confidence() const { return confidence_; }
@@ -83,6 +100,8 @@ class FreeMotionTracker {
     Vec3 w1, w2, up1, up2;
   };
   void estimate();
+  void watch_for_slip(const Record& r);
+  void restart_calibration();
   Vec3 up(int k) const;
 
   ArmConfig config_;
@@ -96,10 +115,16 @@ class FreeMotionTracker {
   std::unique_ptr<HingeAngleFilter> hinge_;
   double confidence_ = 0;
   Quat heading_ = Quat::Identity();  // earth → body
+  std::size_t no_gravity_until_ = 0;  // after a slip: samples before this carry no gravity
   std::array<Vec3, 2> last_w_{Vec3::Zero(), Vec3::Zero()};  // this sample's rates, bias removed
   double last_rate_ = 0;                                     // this sample's hinge rate, rad/s
   std::array<Quat, 2> mounting_{Quat::Identity(), Quat::Identity()};
   FreeMotionCalibration cal_;
+  int calibrations_ = 0, slips_ = 0;
+  // Slip watch (while tracking): windowed means of Seel's residual², the non-hinge motion² and
+  // (up1·j1 − up2·j2)², the residual ratio at calibration, and informative samples above limit.
+  double slip_e2_ = 0, slip_s2_ = 0, slip_v2_ = 0, ratio_cal_ = 0, vertical_cal_ = 0;
+  long slip_count_ = 0;
 };
 
 }  // namespace armtrack::arm
