@@ -310,6 +310,34 @@ export function buildArm() {
 }
 buildArm();
 
+/// Puts the arm in the pose of a stream message (type "pose", docs/streaming.md).
+export function applyPose(m) {
+  arm.upper.position.set(0, 0, 0);
+  arm.upper.quaternion.copy(quatToThree(m.segments.upper_arm.q));
+  arm.fore.position.copy(toThree(m.joints.elbow));
+  arm.fore.quaternion.copy(quatToThree(m.segments.forearm.q));
+  setHookOpening(m.hook_open_mm || 0);
+  if (m.tracking === 'table_top') placeElbowPad(m.joints.elbow);
+}
+
+/// Where the scene graph draws the hook tip and the elbow (body frame, m): what the browser
+/// tests compare with the tracker's output.
+export function renderedJoints() {
+  scene.updateMatrixWorld(true);
+  const tip = new THREE.Vector3();
+  arm.hookTip.getWorldPosition(tip);
+  const elbow = new THREE.Vector3();
+  arm.fore.getWorldPosition(elbow);
+  return { hook: toBody(tip), elbow: toBody(elbow) };
+}
+
+/// The arm's segment lengths (m) and mode from a hello message or a replay summary; rebuilds it.
+export function setArmShape(segments, imuCount) {
+  arm.lengths = { upper: segments.upper_arm.length_m, fore: segments.forearm.length_m };
+  arm.tableTop = imuCount === 1;
+  buildArm();
+}
+
 export function setHookOpening(mm) {
   // The moving finger turns about its pivot; its tip (≈ 0.1 m out) travels `mm`.
   const angle = Math.atan2(Math.max(0, Math.min(mm, 120)) / 1000, 0.1);

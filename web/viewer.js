@@ -3,10 +3,9 @@
 // instructions, feedback, results, controls) and VR (xr.js); this file connects, plots the IMU
 // values and the hook opening, shows the link status and the guided start, and offers a
 // read-only therapist view of a remote server.
-import * as THREE from '/vendor/three/build/three.module.js';
 import uPlot from '/vendor/uplot/uPlot.esm.js';
-import { adaptResolution, arm, buildArm, camera, placeElbowPad, quatToThree, renderStats, renderer, resize, scene,
-         setHookOpening, toBody, toThree } from './scene.js';
+import { adaptResolution, applyPose, arm, camera, renderStats, renderedJoints, renderer, resize, scene,
+         setArmShape } from './scene.js';
 import { createTraining } from './training.js';
 import { reanchor, setupXR, updateXR, xr } from './xr.js';
 
@@ -124,23 +123,12 @@ const training = createTraining({ api, remote: !!remoteUrl });
 state.training = training.state;
 setupXR(el('xr-button'));
 
-function applyPose(m) {
-  arm.upper.position.set(0, 0, 0);
-  arm.upper.quaternion.copy(quatToThree(m.segments.upper_arm.q));
-  arm.fore.position.copy(toThree(m.joints.elbow));
-  arm.fore.quaternion.copy(quatToThree(m.segments.forearm.q));
-  setHookOpening(m.hook_open_mm || 0);
-  if (m.tracking === 'table_top') placeElbowPad(m.joints.elbow);
-}
-
 function onMessage(text) {
   const m = JSON.parse(text);
   if (m.type === 'hello') {
     state.hello = m;
-    arm.lengths = { upper: m.segments.upper_arm.length_m, fore: m.segments.forearm.length_m };
-    arm.tableTop = m.imu_count === 1;
+    setArmShape(m.segments, m.imu_count);
     setGuide(arm.tableTop);
-    buildArm();
     training.onHello(m);
     return;
   }
@@ -211,13 +199,7 @@ function frame(now) {
   const m = state.last;
   if (m) {
     applyPose(m);
-    scene.updateMatrixWorld(true);
-    const tip = new THREE.Vector3();
-    arm.hookTip.getWorldPosition(tip);
-    const elbow = new THREE.Vector3();
-    arm.fore.getWorldPosition(elbow);
-    state.rendered = { seq: m.seq, hook: toBody(tip), elbow: toBody(elbow),
-                       hook_open_mm: m.hook_open_mm };
+    state.rendered = { seq: m.seq, ...renderedJoints(), hook_open_mm: m.hook_open_mm };
   }
   if (m) training.update(m, now);
   renderer.render(scene, camera);

@@ -1,6 +1,6 @@
 // `armtrack session list|show|export|rebuild`: the stored sessions (docs/store.md) — list them,
-// show one with its trials, export its trials as the trials CSV (or JSON), rebuild its trials
-// from its raw log.
+// show one with its trials, export it (trials CSV/JSON, BVH, OpenSim .mot/.sto, an HTML report;
+// docs/exports.md), rebuild its trials from its raw log.
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -11,8 +11,12 @@
 #include "armtrack/app/session_rebuild.hpp"
 #include "armtrack/app/store_options.hpp"
 #include "armtrack/core/error.hpp"
+#include "armtrack/core/output_file.hpp"
 #include "armtrack/io/atomic_file.hpp"
+#include "armtrack/offline/motion_export.hpp"
 #include "armtrack/offline/rescore.hpp"
+#include "armtrack/offline/session_replay.hpp"
+#include "armtrack/offline/session_report.hpp"
 #include "armtrack/store/session_store.hpp"
 
 namespace armtrack::app {
@@ -85,30 +89,53 @@ int run_show(const SessionOptions& o) {
   return 0;
 }
 
+constexpr const char* kExportFormats = "csv, json, bvh, mot, sto or html";
+
 int run_export(const SessionOptions& o) {
-  if (o.format != "csv" && o.format != "json") throw UsageError("--format must be csv or json");
+  const std::string& fmt = o.format;
+  if (fmt != "csv" && fmt != "json" && fmt != "bvh" && fmt != "mot" && fmt != "sto" &&
+      fmt != "html")
+    throw UsageError(std::string("--format must be ") + kExportFormats);
+  const bool to_stdout = o.output.empty() || o.output == "-";
+  if (!to_stdout) check_outputs({{"--output", o.output}}, {db_location(o.db)});
   store::SessionStore db(db_location(o.db));
   const store::SessionRecord s = db.session(o.id);
+  if (!to_stdout) check_outputs({{"--output", o.output}}, {s.raw_log});
   const auto trials = db.trials(s.id);
   std::string text;
-  if (o.format == "csv") {
+  std::string what = std::to_string(trials.size()) + " trials";
+  if (fmt == "csv") {
     text = offline::trials_csv(trials);
-  } else {
+  } else if (fmt == "json") {
     nlohmann::json j = session_json(s);
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& t : trials) rows.push_back(t.to_json());
     j["trials"] = std::move(rows);
     j["trial_count"] = s.trials;
+    j["arm_config"] = nlohmann::json::parse(s.arm_config_json, nullptr, false);
     text = j.dump(2) + "\n";
+  } else if (fmt == "html") {
+    offline::SessionReportInput in{s, trials, db.notes(s.patient), nullptr, ""};
+    try {
+      in.replay = std::make_shared<const offline::SessionReplay>(offline::replay_session(s));
+    } catch (const offline::ReplayError& e) {
+      in.replay_error = e.what();
+      std::fprintf(stderr, "armtrack session export: %s (the report has no elbow plot)\n", e.what());
+    }
+    text = offline::session_report_html(in);
+  } else {  // the arm's motion, from the raw log through the tracker
+    const offline::SessionReplay r = offline::replay_session(s);
+    text = fmt == "bvh" ? offline::bvh_text(r) : fmt == "mot" ? offline::mot_text(r) : offline::sto_text(r);
+    what = std::to_string(r.frames.size()) + " poses";
   }
-  if (o.output.empty() || o.output == "-") {
+  if (to_stdout) {
     std::cout << text;
   } else {
     io::AtomicFile f(o.output);
     f.stream() << text;
     f.commit();
-    std::fprintf(stderr, "session %lld: %zu trials -> %s\n", static_cast<long long>(s.id),
-                 trials.size(), o.output.c_str());
+    std::fprintf(stderr, "session %lld: %s -> %s\n", static_cast<long long>(s.id), what.c_str(),
+                 o.output.c_str());
   }
   return 0;
 }
@@ -126,7 +153,7 @@ int run_rebuild(const SessionOptions& o) {
 }
 
 const Registration reg{
-    "session", "Stored training sessions: list, show, export the trials (CSV/JSON), rebuild",
+    "session", "Stored training sessions: list, show, export (CSV/JSON/BVH/OpenSim/HTML), rebuild",
     [](CLI::App& sub) {
       auto o = std::make_shared<SessionOptions>();
       sub.require_subcommand(1);
@@ -137,10 +164,17 @@ const Registration reg{
       auto* show = sub.add_subcommand("show", "A session: its record, controls and trials");
       show->add_option("id", o->id, "Session id (session list)")->required();
       add_db_option(*show, o->db);
-      auto* exp = sub.add_subcommand("export", "A session's trials as the trials CSV or as JSON");
+      auto* exp = sub.add_subcommand(
+          "export", "A session as the trials CSV/JSON, the arm's motion (BVH, OpenSim) or a report");
       exp->add_option("id", o->id, "Session id")->required();
-      exp->add_option("--format", o->format, "csv (the trials CSV of `armtrack train`) or json")
+      exp->add_option("--format", o->format,
+                      "csv (the trials CSV of `armtrack train`), json (the record and trials), "
+                      "bvh (Blender), mot (OpenSim joint angles), sto (OpenSim IMU orientations) "
+                      "or html (a printable one-page report)")
           ->capture_default_str();
+      exp->footer(
+          "bvh, mot and sto replay the raw log through the tracker (its SHA-256 must match the "
+          "stored one);\nconventions and how to open them: docs/exports.md.");
       exp->add_option("--output", o->output, "File to write (default: standard output)");
       add_db_option(*exp, o->db);
       auto* rebuild = sub.add_subcommand(

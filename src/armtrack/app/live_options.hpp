@@ -24,6 +24,7 @@
 #include "armtrack/live/live_session.hpp"
 #include "armtrack/live/security.hpp"
 #include "armtrack/live/web_paths.hpp"
+#include "armtrack/offline/session_replay.hpp"
 #include "armtrack/train/plan.hpp"
 
 namespace armtrack::app {
@@ -207,11 +208,15 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   finish_live_options(o);
   // The patient's record: checked before anything starts, told about every trial as it ends.
   std::unique_ptr<StoreRecorder> recorder;
+  std::unique_ptr<offline::SessionReplayCache> replays;  // GET /api/replay/ (docs/streaming.md)
   if (!o.patient.empty()) {
     if (o.no_training) throw UsageError("--patient records training: drop --no-training");
     store::check_patient_code(o.patient);
     recorder = std::make_unique<StoreRecorder>(db_location(o.db), o.patient, command);
     o.session.observer = recorder.get();
+    o.session.server.token_principal.patient_code = o.patient;  // the session token is theirs
+    replays = std::make_unique<offline::SessionReplayCache>(db_location(o.db));
+    o.session.api_routes.push_back(live::replay_route(replays->source()));
   } else if (!o.db.empty()) {
     throw UsageError("--db needs --patient CODE");
   }
