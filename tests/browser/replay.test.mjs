@@ -34,7 +34,7 @@ await runTest('replay of a recorded session', async () => {
     const rec = await startProcess(armtrackExe,
         ['demo', '--patient', 'RP-1', '--db', db, '--http-port', '0', '--record-dir', path.join(dir, 'rec'),
          '--seconds', '45'], /armtrack demo: stopping/, 120000);
-    await new Promise((resolve) => rec.proc.on('exit', resolve));
+    if (rec.proc.exitCode === null) await new Promise((resolve) => rec.proc.on('exit', resolve));
     const list = run('session', 'list', '--db', db);
     const id = Number(list.split('\n').find((l) => l.includes('RP-1')).trim().split(/\s+/)[0]);
     check(id > 0, `session list: ${list}`);
