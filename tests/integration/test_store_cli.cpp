@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "armtrack/core/text_file.hpp"
+#include "armtrack/offline/session_replay.hpp"
 #include "armtrack/store/session_store.hpp"
 #include "testing.hpp"
 
@@ -268,6 +269,47 @@ TEST_F(StoreCli, DemoUnderAPatientStoresTrialsThatARebuildReproduces) {
     ASSERT_EQ(rebuilt.exit_code, 0) << rebuilt.output;
     EXPECT_EQ(arm("session export " + id).output, live_csv) << "session " << id;
   }
+
+  // The replay and the exports of the second session: its window of the shared log, through
+  // the tracker again. BVH frames = .mot/.sto rows = the replay's frames, at the log's poses.
+  offline::SessionReplayCache cache(dbfile);
+  const auto replay = cache.get(sessions[1].id);
+  ASSERT_GT(replay->frames.size(), 500u);
+  EXPECT_GT(replay->t0(), sessions[1].log_from_s);
+  EXPECT_EQ(replay->patient, "DEMO-1");
+  const std::string id = std::to_string(sessions[1].id);
+  const std::string n = std::to_string(replay->frames.size());
+  for (const char* format : {"bvh", "mot", "sto", "html"}) {
+    const auto r = arm("session export " + id + " --format " + format + " --output " +
+                       q(dir_ / ("s." + std::string(format))));
+    ASSERT_EQ(r.exit_code, 0) << format << ": " << r.output;
+  }
+  const std::string bvh = read_text_file(dir_ / "s.bvh");
+  EXPECT_NE(bvh.find("\nFrames: " + n + "\n"), std::string::npos);
+  EXPECT_NE(read_text_file(dir_ / "s.mot").find("\nnRows=" + n + "\n"), std::string::npos);
+  EXPECT_EQ(count_lines(read_text_file(dir_ / "s.sto")), replay->frames.size() + 6);
+  const std::string html = read_text_file(dir_ / "s.html");
+  EXPECT_NE(html.find("patient DEMO-1"), std::string::npos);
+  EXPECT_NE(html.find("elbow flexion (deg)"), std::string::npos);
+  // The output guard: never the database.
+  auto r = arm("session export " + id + " --format bvh --output " + q(dbfile));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  // A changed raw log: refused with one line, nothing written; the report says why it has no plot.
+  fs::copy_file(log, dir_ / "log.keep");
+  { std::ofstream(log, std::ios::app) << "x"; }
+  r = arm("session export " + id + " --format bvh --output " + q(dir_ / "changed.bvh"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(count_lines(r.output), 1u) << r.output;
+  EXPECT_NE(r.output.find("; no replay"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "changed.bvh"));
+  fs::remove(log);
+  r = arm("session export " + id + " --format mot");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("is missing; no replay"), std::string::npos) << r.output;
+  r = arm("session export " + id + " --format html --output " + q(dir_ / "nolog.html"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text_file(dir_ / "nolog.html").find("Not plotted: session " + id), std::string::npos);
+  fs::rename(dir_ / "log.keep", log);
 }
 
 /// kill -9 in the middle of a live session: the database opens, passes its integrity check and

@@ -49,7 +49,11 @@ json feed(LiveTraining& t, double& time, double seconds, const Vec3& hook) {
 
 ApiResponse call(const TrainingApi& api, const std::string& method, const std::string& path,
                  const std::string& body = "") {
-  return handle_training_api(api, {method, path, body});
+  ApiRequest r;
+  r.method = method;
+  r.path = r.target = path;
+  r.body = body;
+  return handle_training_api(api, r);
 }
 
 TEST(LiveTraining, WorkspaceModeFollowsTheSegments) {

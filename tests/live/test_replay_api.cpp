@@ -31,7 +31,7 @@ std::shared_ptr<SessionReplay> fake_replay() {
   return r;
 }
 
-struct Fixture : ::testing::Test {
+struct ReplayApi : ::testing::Test {
   std::shared_ptr<SessionReplay> replay = fake_replay();
   bool ready = true;
   int status = 0;  // a ReplayError to throw, 0 none
@@ -58,7 +58,7 @@ struct Fixture : ::testing::Test {
   }
 };
 
-TEST_F(Fixture, OtherPathsAreNotItsOwn) {
+TEST_F(ReplayApi, OtherPathsAreNotItsOwn) {
   ApiRequest r;
   r.method = "GET";
   r.path = r.target = "/api/trials";
@@ -67,7 +67,7 @@ TEST_F(Fixture, OtherPathsAreNotItsOwn) {
   EXPECT_FALSE(route(r).has_value());
 }
 
-TEST_F(Fixture, SummaryForClinicians) {
+TEST_F(ReplayApi, SummaryForClinicians) {
   for (Role role : {Role::therapist, Role::admin}) {
     const auto a = get("/api/replay/7", role);
     ASSERT_EQ(a.status, 200) << a.body;
@@ -83,7 +83,7 @@ TEST_F(Fixture, SummaryForClinicians) {
   }
 }
 
-TEST_F(Fixture, APatientReadsOnlyTheirOwnSessions) {
+TEST_F(ReplayApi, APatientReadsOnlyTheirOwnSessions) {
   EXPECT_EQ(get("/api/replay/7", Role::patient, "P-1").status, 200);
   EXPECT_EQ(get("/api/replay/8", Role::patient, "P-1").status, 403);
   EXPECT_EQ(get("/api/replay/7", Role::patient, "").status, 403);  // a token of no patient
@@ -96,7 +96,7 @@ TEST_F(Fixture, APatientReadsOnlyTheirOwnSessions) {
   EXPECT_EQ(json::parse(a.body)["error"], "no session 9");
 }
 
-TEST_F(Fixture, AWindowOfFramesInTheStreamJson) {
+TEST_F(ReplayApi, AWindowOfFramesInTheStreamJson) {
   const auto a = get("/api/replay/7/frames?from=1&to=1.5");
   ASSERT_EQ(a.status, 200) << a.body;
   const json j = json::parse(a.body);
@@ -117,14 +117,14 @@ TEST_F(Fixture, AWindowOfFramesInTheStreamJson) {
   EXPECT_DOUBLE_EQ(past["to_s"].get<double>(), 50 + kMaxReplayWindowS);
 }
 
-TEST_F(Fixture, SeekIndex) {
+TEST_F(ReplayApi, SeekIndex) {
   EXPECT_EQ(replay->index_at(-1), 0u);
   EXPECT_EQ(replay->index_at(0), 0u);
   EXPECT_EQ(replay->index_at(1.234), 123u);
   EXPECT_EQ(replay->index_at(99), 300u);
 }
 
-TEST_F(Fixture, BadRequestsAndReplayErrors) {
+TEST_F(ReplayApi, BadRequestsAndReplayErrors) {
   EXPECT_EQ(get("/api/replay/abc").status, 400);
   EXPECT_EQ(get("/api/replay/-3").status, 400);
   EXPECT_EQ(get("/api/replay/7/poses").status, 404);

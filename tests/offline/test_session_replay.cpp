@@ -18,7 +18,11 @@ struct SessionReplayTest : ::testing::Test {
   std::string db = (dir / "armtrack.db").string();
   std::int64_t add(const std::filesystem::path& log, store::LogFormat format = store::LogFormat::kAtlog) {
     store::SessionStore s(db);
-    if (!s.find_patient("P-1")) s.add_patient({.code = "P-1"});
+    if (!s.find_patient("P-1")) {
+      store::Patient p;
+      p.code = "P-1";
+      s.add_patient(p);
+    }
     store::NewSession n;
     n.patient = "P-1";
     n.source = "demo";
