@@ -18,9 +18,12 @@ function readPoses(file) {
   const [head, ...rows] = readFileSync(file, 'utf8').trim().split('\n');
   const cols = head.split(',');
   const at = (name) => cols.indexOf(name);
-  const [it, ix, iy, iz] = ['t', 'hook_x', 'hook_y', 'hook_z'].map(at);
-  check(it >= 0 && ix >= 0, `pose CSV columns: ${head}`);
-  return rows.map((r) => { const v = r.split(',').map(Number); return { t: v[it], hook: [v[ix], v[iy], v[iz]] }; });
+  const [it, ix, iy, iz, ic] = ['t', 'hook_x', 'hook_y', 'hook_z', 'calibrated'].map(at);
+  check(it >= 0 && ix >= 0 && ic >= 0, `pose CSV columns: ${head}`);
+  return rows.map((r) => {
+    const v = r.split(',').map(Number);
+    return { t: v[it], hook: [v[ix], v[iy], v[iz]], calibrated: v[ic] === 1 };
+  });
 }
 
 await runTest('replay of a recorded session', async () => {
@@ -73,9 +76,13 @@ await runTest('replay of a recorded session', async () => {
     check(!st.error, `replay error: ${st.error}`);
     check(st.duration > 20, `replay lasts ${st.duration} s`);
 
-    // Three seeks, into the tracked part (after the start protocol) and one early.
-    for (const frac of [0.85, 0.6, 0.15]) {
-      const s = frac * st.duration;
+    // Three seeks into the tracked part (after the start protocol), backwards and forwards.
+    const tracked = poses.filter((p) => p.calibrated);
+    check(tracked.length > 500, `${tracked.length} calibrated offline poses`);
+    const tStart = tracked[0].t - st.t0;
+    const tEnd = tracked[tracked.length - 1].t - st.t0;
+    for (const frac of [0.8, 0.2, 0.5]) {
+      const s = tStart + frac * (tEnd - tStart);
       const shown = await page.evaluate((x) => window.armtrackReplay.seek(x), s);
       const tip = await page.evaluate(() => window.armtrackReplay.renderedHookTip());
       check(Math.abs(shown.replay_t - s) < 0.05, `seek ${s} s showed ${shown.replay_t} s`);
