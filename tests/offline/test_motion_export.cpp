@@ -204,8 +204,13 @@ TEST(SessionReport, HoldsTheValuesAndNothingExternal) {
   EXPECT_TRUE(h.starts_with("<!doctype html>"));
   EXPECT_NE(h.find("patient P-9"), std::string::npos);
   EXPECT_NE(h.find("2024-05-01T10:00:00Z"), std::string::npos);
-  EXPECT_NE(h.find("<td>reach</td><td>3</td><td>2</td><td>1–3</td>"), std::string::npos);
-  EXPECT_NE(h.find("<td>3</td>"), std::string::npos);  // mean movement time (1.5+3+4.5)/3
+  EXPECT_NE(h.find("<tr><th></th><th>reach</th></tr>"), std::string::npos);
+  EXPECT_NE(h.find("<tr><td>trials</td><td>3</td></tr>"), std::string::npos);
+  EXPECT_NE(h.find("<tr><td>successes</td><td>2</td></tr>"), std::string::npos);
+  EXPECT_NE(h.find("<tr><td>levels</td><td>1–3</td></tr>"), std::string::npos);
+  // The mean movement time (1.5 + 3 + 4.5) / 3; a metric no trial has is not listed.
+  EXPECT_NE(h.find("<tr><td>movement_time_s (mean)</td><td>3</td></tr>"), std::string::npos);
+  EXPECT_EQ(h.find("blocks_moved"), std::string::npos);
   EXPECT_NE(h.find("Good reach &amp; grip"), std::string::npos);
   EXPECT_NE(h.find("dr &lt;b&gt;"), std::string::npos);
   EXPECT_EQ(h.find("another session"), std::string::npos);  // another session's note

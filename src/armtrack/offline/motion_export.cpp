@@ -36,6 +36,7 @@ Mat3 in_frame(const Mat3& m, const Quat& q) {
 }
 
 std::string fmt(const char* f, double v) {
+  if (std::abs(v) < 5e-9) v = 0.0;  // no "-0.000000"
   char buf[48];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;

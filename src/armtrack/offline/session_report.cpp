@@ -125,20 +125,29 @@ std::string session_report_html(const SessionReportInput& in) {
   std::vector<bool> used(metrics.size(), false);
   for (const auto& [k, a] : per)
     for (std::size_t m = 0; m < metrics.size(); ++m) used[m] = used[m] || a.n[m] > 0;
-  h += "<h2>Exercises</h2>\n<table><tr><th>exercise</th><th>trials</th><th>successes</th><th>levels</th>";
-  for (std::size_t m = 0; m < metrics.size(); ++m)
-    if (used[m]) h += "<th>" + esc(metrics[m].name) + "</th>";
+  // One column per exercise (at most five), one row per count and metric: fits a portrait page.
+  h += "<h2>Exercises</h2>\n<table><tr><th></th>";
+  for (const auto& [k, a] : per)
+    h += "<th>" + esc(train::exercise_name(static_cast<train::ExerciseKind>(k))) + "</th>";
   h += "</tr>\n";
-  for (const auto& [k, a] : per) {
-    h += "<tr><td>" + esc(train::exercise_name(static_cast<train::ExerciseKind>(k))) + "</td><td>" +
-         std::to_string(a.trials) + "</td><td>" + std::to_string(a.successes) + "</td><td>" +
-         std::to_string(a.min_level) + (a.max_level != a.min_level ? "–" + std::to_string(a.max_level) : "") +
-         "</td>";
-    for (std::size_t m = 0; m < metrics.size(); ++m)
-      if (used[m]) h += "<td>" + (a.n[m] > 0 ? num(a.sum[m] / a.n[m], 4) : std::string("–")) + "</td>";
+  const auto row = [&](const std::string& name, const auto& cell) {
+    h += "<tr><td>" + esc(name) + "</td>";
+    for (const auto& [k, a] : per) h += "<td>" + cell(a) + "</td>";
     h += "</tr>\n";
+  };
+  row("trials", [](const Acc& a) { return std::to_string(a.trials); });
+  row("successes", [](const Acc& a) { return std::to_string(a.successes); });
+  row("levels", [](const Acc& a) {
+    return std::to_string(a.min_level) +
+           (a.max_level != a.min_level ? "–" + std::to_string(a.max_level) : "");
+  });
+  for (std::size_t m = 0; m < metrics.size(); ++m) {
+    if (!used[m]) continue;
+    row(std::string(metrics[m].name) + " (mean)", [&](const Acc& a) {
+      return a.n[m] > 0 ? num(a.sum[m] / a.n[m], 4) : std::string("–");
+    });
   }
-  if (per.empty()) h += "<tr><td colspan=\"4\">no trials</td></tr>\n";
+  if (per.empty()) h += "<tr><td>no trials</td></tr>\n";
   h += "</table>\n";
 
   // Each metric over the trials, and the elbow flexion over the session.
