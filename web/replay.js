@@ -39,11 +39,17 @@ function chunk(k) {
   if (!chunks.has(k)) {
     const from = Math.max(0, k * CHUNK_S - OVERLAP_S);
     const to = (k + 1) * CHUNK_S;
-    const p = api(`/api/replay/${encodeURIComponent(session)}/frames?from=${from}&to=${to}`)
-      .then(async (res) => {
-        if (!res.ok) throw new Error(await errorText(res));
-        return (await res.json()).frames;
-      });
+    const url = `/api/replay/${encodeURIComponent(session)}/frames?from=${from}&to=${to}`;
+    const get = async () => {
+      const res = await api(url);
+      if (res.status === 202) {  // being computed (again: a session still recording)
+        await new Promise((r) => setTimeout(r, 300));
+        return get();
+      }
+      if (!res.ok) throw new Error(await errorText(res));
+      return (await res.json()).frames;
+    };
+    const p = get();
     p.catch(() => chunks.delete(k));  // asked again later
     chunks.set(k, p);
   }

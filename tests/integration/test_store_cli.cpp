@@ -277,6 +277,18 @@ TEST_F(StoreCli, DemoUnderAPatientStoresTrialsThatARebuildReproduces) {
   ASSERT_GT(replay->frames.size(), 500u);
   EXPECT_GT(replay->t0(), sessions[1].log_from_s);
   EXPECT_EQ(replay->patient, "DEMO-1");
+  // The two sessions' windows of the shared log follow each other; their poses are the log's.
+  const auto first = cache.get(sessions[0].id);
+  EXPECT_LE(first->frames.back().pose.t, sessions[0].log_to_s);
+  EXPECT_LT(first->frames.back().pose.t, replay->frames.front().pose.t);
+  EXPECT_EQ(first->frames.front().seq, 0u);
+  EXPECT_EQ(replay->frames.front().seq, 0u);
+  // A cache of one frame keeps only the replay asked last.
+  offline::SessionReplayCache small(dbfile, 1);
+  EXPECT_EQ(small.get(sessions[0].id)->frames.size(), first->frames.size());
+  EXPECT_EQ(small.get(sessions[1].id)->frames.size(), replay->frames.size());
+  EXPECT_NE(small.find(sessions[1].id), nullptr);
+  EXPECT_EQ(small.find(sessions[0].id), nullptr);  // evicted: computed again
   const std::string id = std::to_string(sessions[1].id);
   const std::string n = std::to_string(replay->frames.size());
   for (const char* format : {"bvh", "mot", "sto", "html"}) {

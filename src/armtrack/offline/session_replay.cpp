@@ -83,10 +83,36 @@ std::optional<std::string> SessionReplayCache::patient_of(std::int64_t id) {
   }
 }
 
+void SessionReplayCache::launch(const store::SessionRecord& record,
+                                std::shared_ptr<const SessionReplay> previous) {
+  Entry e;
+  e.previous = std::move(previous);
+  e.id = record.id;
+  e.running = record.status == "running";
+  e.made = std::chrono::steady_clock::now();
+  e.result = std::async(std::launch::async, [record] {
+               return std::make_shared<const SessionReplay>(replay_session(record));
+             }).share();
+  entries_.push_front(std::move(e));
+}
+
 std::shared_ptr<const SessionReplay> SessionReplayCache::find(std::int64_t id) {
-  std::unique_lock lock(mutex_);
+  const std::lock_guard lock(mutex_);
   auto it = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.id == id; });
-  if (it == entries_.end()) {
+  const bool ready = it != entries_.end() &&
+                     it->result.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+  const bool stale = ready && it->running &&
+                     std::chrono::steady_clock::now() - it->made > kRunningSessionRefresh;
+  if (it == entries_.end() || stale) {
+    std::shared_ptr<const SessionReplay> previous;
+    if (stale) {
+      try {
+        previous = it->result.get();
+      } catch (...) {
+        previous = nullptr;
+      }
+      entries_.erase(it);
+    }
     store::SessionRecord record;
     try {
       record = store().session(id);
@@ -94,16 +120,13 @@ std::shared_ptr<const SessionReplay> SessionReplayCache::find(std::int64_t id) {
       const bool unknown = std::string_view(e.what()).starts_with("no session ");
       throw ReplayError(unknown ? 404 : 503, e.what());
     }
-    entries_.push_front({id, std::async(std::launch::async, [record] {
-                                return std::make_shared<const SessionReplay>(replay_session(record));
-                              }).share()});
-    return nullptr;
+    launch(record, previous);
+    return previous;
   }
   entries_.splice(entries_.begin(), entries_, it);  // most recently used
-  auto result = it->result;
-  if (result.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return nullptr;
+  if (!ready) return it->previous;
   try {
-    auto replay = result.get();
+    auto replay = it->result.get();
     evict();
     return replay;
   } catch (...) {

@@ -4,6 +4,7 @@
 // the cache the replay API (live/replay_api.hpp) serves them from.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <future>
@@ -27,7 +28,10 @@ using live::SessionReplay;
 SessionReplay replay_session(const store::SessionRecord& session);
 
 /// Replays computed once per session, on a worker thread, and kept (least recently used first
-/// out) while their frames fit `max_frames`; seeks and windows then cost a lookup. Thread-safe.
+/// out) while their frames fit `max_frames`; seeks and windows then cost a lookup. A session still
+/// running is replayed again when asked kRunningSessionRefresh after its last replay. Thread-safe.
+inline constexpr std::chrono::seconds kRunningSessionRefresh{10};
+
 class SessionReplayCache {
  public:
   /// `db_location`: as --db (store::SessionStore); opened on first use, on the caller's thread.
@@ -53,7 +57,14 @@ class SessionReplayCache {
   struct Entry {
     std::int64_t id = 0;
     std::shared_future<std::shared_ptr<const SessionReplay>> result;
+    /// A session still running (its raw log growing): computed again when asked after
+    /// kRunningSessionRefresh.
+    bool running = false;
+    std::chrono::steady_clock::time_point made;
+    std::shared_ptr<const SessionReplay> previous;  ///< served while `result` is computed
   };
+  void launch(const store::SessionRecord& record,
+              std::shared_ptr<const SessionReplay> previous);  // with mutex_ held
   store::SessionStore& store();  // with mutex_ held
   void evict();                  // with mutex_ held
 
