@@ -4,7 +4,7 @@
 // windows of CHUNK_S seconds as playback or a seek needs them. Play/pause, seek, speed.
 // window.armtrackReplay is what the browser test reads (the rendered hook tip from the scene graph).
 import { adaptResolution, applyPose, camera, renderedJoints, renderer, resize, scene,
-         setArmShape } from './scene.js';
+         setArmShape, setTable } from './scene.js';
 
 const params = new URLSearchParams(location.search);
 const session = params.get('session') || '';
@@ -161,6 +161,7 @@ async function load() {
   const s = state.summary;
   chip('rp-session', `session ${s.session} · ${s.patient} · ${s.started_at.replace('T', ' ').replace('Z', '')}`);
   setArmShape(s.segments, s.imu_count);
+  if (s.workspace) setTable(s.workspace);  // the table at the session's height
   el('rp-seek').max = String(state.duration);
   el('rp-seek').disabled = false;
   el('rp-play').disabled = false;

@@ -65,6 +65,7 @@ json summary(const SessionReplay& r) {
           {"duration_s", r.duration_s()},
           {"max_window_s", kMaxReplayWindowS},
           {"frame", "body: origin shoulder centre, x right, y forward, z up (m)"},
+          {"workspace", r.workspace},
           {"segments",
            {{"upper_arm", {{"length_m", r.upper_arm_length_m}}},
             {"forearm", {{"length_m", r.forearm_length_m}}}}}};

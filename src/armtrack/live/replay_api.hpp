@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,6 +39,8 @@ struct SessionReplay {
   int imu_count = 2;       ///< 2 free-space, 1 table-top
   double upper_arm_length_m = 0.0;
   double forearm_length_m = 0.0;
+  /// The exercises' workspace the session ran in (train::Workspace::to_json: table height …).
+  nlohmann::json workspace;
   /// Oldest first; pose.t is device time, s; seq from 0 within the session; no training state.
   std::vector<LiveFrame> frames;
 

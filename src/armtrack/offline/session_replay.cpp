@@ -6,6 +6,7 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/live/pose_chain.hpp"
+#include "armtrack/train/workspace.hpp"
 
 namespace armtrack::offline {
 
@@ -35,6 +36,12 @@ SessionReplay replay_session(const store::SessionRecord& s) {
     out.rate_hz = config.rate_hz;
     out.upper_arm_length_m = config.upper_arm.length_m;
     out.forearm_length_m = config.forearm.length_m;
+    const bool table_top =
+        s.workspace_mode == train::workspace_mode_name(train::WorkspaceMode::kTableTop);
+    out.workspace = train::workspace_from_config(
+                        config, table_top ? train::WorkspaceMode::kTableTop
+                                          : train::WorkspaceMode::kFreeSpace)
+                        .to_json();
     std::uint64_t seq = 0;
     live::replay_raw_log(s.raw_log, config, [&](const live::LiveFrame& f) {
       const double t = f.pose.t;
