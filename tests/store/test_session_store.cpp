@@ -311,6 +311,110 @@ TYPED_TEST(StoreTest, ProgressPerSessionAndExercise) {
   EXPECT_THROW(db->progress("P9"), InputError);
 }
 
+TYPED_TEST(StoreTest, TokensAreKeptOnlyAsTheirHash) {
+  auto db = this->open();
+  db->add_patient(patient("P1"));
+  const std::string t = db->add_token("therapist", "dr-k");
+  const std::string p = db->add_token("patient", "home-P1", "P1");
+  EXPECT_EQ(t.size(), 48u);
+  EXPECT_NE(t, p);
+  // Nothing in the table is the token; its SHA-256 is.
+  const auto rows = db->database().query("SELECT token_sha256 FROM access_tokens ORDER BY id");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].text(0), store::sha256_hex(t));
+  EXPECT_EQ(db->database().query("SELECT COUNT(*) FROM access_tokens WHERE token_sha256 = ? OR "
+                                 "label = ? OR created_at = ?",
+                                 {t, t, t})[0]
+                .integer(0),
+            0);
+  const auto found = db->find_token(p);
+  ASSERT_TRUE(found);
+  EXPECT_EQ(found->role, "patient");
+  EXPECT_EQ(found->label, "home-P1");
+  EXPECT_EQ(found->patient, "P1");
+  EXPECT_EQ(db->find_token(t)->patient, "");
+  EXPECT_FALSE(db->find_token(t + "x"));
+  EXPECT_FALSE(db->find_token(""));
+  // Bad input: one clear error each, nothing stored.
+  EXPECT_THROW(db->add_token("therapist", "dr-k"), InputError);    // label in use
+  EXPECT_THROW(db->add_token("patient", "home-P9", "P9"), InputError);  // unknown patient
+  EXPECT_THROW(db->add_token("patient", "home-x"), UsageError);    // no patient
+  EXPECT_THROW(db->add_token("admin", "adm", "P1"), UsageError);   // a clinician has none
+  EXPECT_THROW(db->add_token("doctor", "x"), UsageError);
+  EXPECT_THROW(db->add_token("admin", "has space"), UsageError);
+  EXPECT_EQ(db->tokens().size(), 2u);
+  // Revoked: no longer found, still listed, the label not reusable.
+  db->revoke_token("dr-k");
+  EXPECT_FALSE(db->find_token(t));
+  EXPECT_THROW(db->revoke_token("dr-k"), InputError);
+  EXPECT_THROW(db->revoke_token("nobody"), InputError);
+  const auto all = db->tokens();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_FALSE(all[0].revoked_at.empty());
+  EXPECT_TRUE(all[1].revoked_at.empty());
+  EXPECT_THROW(db->add_token("therapist", "dr-k"), InputError);
+}
+
+TYPED_TEST(StoreTest, AuditLogNewestFirstPerPatient) {
+  auto db = this->open();
+  db->audit({0, "", "dr-k", "therapist", "read patients", "", ""});
+  db->audit({0, "", "dr-k", "therapist", "read progress", "P1", ""});
+  db->audit({0, "", "adm", "admin", "read notes", "P2", "3 notes"});
+  const auto all = db->audit_log();
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].action, "read notes");
+  EXPECT_EQ(all[0].detail, "3 notes");
+  EXPECT_EQ(all[0].actor_role, "admin");
+  EXPECT_FALSE(all[0].at.empty());
+  EXPECT_EQ(all[2].patient, "");
+  const auto p1 = db->audit_log("P1");
+  ASSERT_EQ(p1.size(), 1u);
+  EXPECT_EQ(p1[0].actor_label, "dr-k");
+  EXPECT_EQ(db->audit_log(std::nullopt, 2).size(), 2u);
+}
+
+TYPED_TEST(StoreTest, PrescribedPlansAreTakenOnce) {
+  auto db = this->open();
+  db->add_patient(patient("P1"));
+  db->add_patient(patient("P2"));
+  EXPECT_FALSE(db->pending_plan("P1"));
+  const auto a = db->prescribe_plan("P1", R"({"exercises":[{"exercise":"reach"}]})", "dr-k");
+  const auto b = db->prescribe_plan("P1", R"({"exercises":[{"exercise":"grasp_and_move"}]})", "dr-k");
+  db->prescribe_plan("P2", R"({"exercises":[]})", "dr-k");
+  EXPECT_THROW(db->prescribe_plan("P9", "{}", "dr-k"), InputError);
+  auto pending = db->pending_plan("P1");
+  ASSERT_TRUE(pending);
+  EXPECT_EQ(pending->id, b);  // the newest
+  EXPECT_EQ(pending->patient, "P1");
+  EXPECT_EQ(pending->author, "dr-k");
+  const auto s = this->new_session(*db, "P1");
+  db->take_plan(b, s);
+  EXPECT_THROW(db->take_plan(b, s), InputError);
+  EXPECT_THROW(db->take_plan(9999, s), InputError);
+  pending = db->pending_plan("P1");
+  ASSERT_TRUE(pending);
+  EXPECT_EQ(pending->id, a);  // the older one is still untaken
+  const auto plans = db->prescribed_plans("P1");
+  ASSERT_EQ(plans.size(), 2u);
+  EXPECT_EQ(plans[0].taken_by_session, s);
+  EXPECT_FALSE(plans[1].taken_by_session);
+  EXPECT_THROW(db->pending_plan("P9"), InputError);
+}
+
+TYPED_TEST(StoreTest, Version2ComesOnTopOfAVersion1Database) {
+  {
+    auto db = store::open_database(this->location());
+    std::vector<store::Migration> v1{store::schema_migrations().front()};
+    ASSERT_EQ(store::migrate(*db, v1), 1);
+    db->exec("INSERT INTO patients (code, side, created_at) VALUES ('OLD', 'left', 'then')");
+    EXPECT_FALSE(db->has_table("access_tokens"));
+  }
+  auto db = this->open();
+  EXPECT_GE(store::schema_version(db->database()), 2);
+  EXPECT_TRUE(db->find_patient("OLD"));
+  EXPECT_FALSE(db->add_token("patient", "home-OLD", "OLD").empty());
+}
+
 TYPED_TEST(StoreTest, MigrationsRunOnceAndRefuseANewerDatabase) {
   {
     auto db = this->open();
@@ -341,18 +445,18 @@ TYPED_TEST(StoreTest, AFailingMigrationChangesNothing) {
   auto db = store::open_database(this->location());
   std::vector<store::Migration> migrations = store::schema_migrations();
   const int v = store::latest_schema_version();
-  migrations.push_back({v + 1, "CREATE TABLE tokens (hash TEXT PRIMARY KEY);"
+  migrations.push_back({v + 1, "CREATE TABLE later_a (hash TEXT PRIMARY KEY);"
                                "INSERT INTO no_such_table VALUES (1);"});
   EXPECT_THROW(store::migrate(*db, migrations), InputError);
   EXPECT_EQ(store::schema_version(*db), v);
-  EXPECT_FALSE(db->has_table("tokens"));
-  // A good one (the kind that will add roles and an audit log) applies.
+  EXPECT_FALSE(db->has_table("later_a"));
+  // A good one applies.
   migrations.back().sql =
-      "CREATE TABLE tokens (hash TEXT PRIMARY KEY, role TEXT NOT NULL); "
-      "CREATE TABLE audit_log (id {id}, at TEXT NOT NULL, who TEXT NOT NULL);";
+      "CREATE TABLE later_a (hash TEXT PRIMARY KEY, role TEXT NOT NULL); "
+      "CREATE TABLE later_b (id {id}, at TEXT NOT NULL, who TEXT NOT NULL);";
   EXPECT_EQ(store::migrate(*db, migrations), v + 1);
-  EXPECT_TRUE(db->has_table("tokens"));
-  EXPECT_TRUE(db->has_table("audit_log"));
+  EXPECT_TRUE(db->has_table("later_a"));
+  EXPECT_TRUE(db->has_table("later_b"));
 }
 
 TYPED_TEST(StoreTest, RefusesADatabaseThatIsNotArmtracks) {

@@ -100,6 +100,42 @@ CREATE TABLE notes (
 CREATE INDEX notes_by_patient ON notes (patient_id, created_at);
 )sql";
 
+/// Version 2: who may read what (docs/access.md) — access tokens (only their SHA-256), the audit
+/// log of every read of a patient's data, and the plans a therapist prescribes for a patient's
+/// next session. A label stays unique after its token is revoked, so the audit log's labels
+/// name one token each.
+const char* const kVersion2 = R"sql(
+CREATE TABLE access_tokens (
+  id {id},
+  role TEXT NOT NULL CHECK (role IN ('patient', 'therapist', 'admin')),
+  label TEXT NOT NULL UNIQUE,
+  patient_id BIGINT REFERENCES patients(id),
+  token_sha256 TEXT NOT NULL UNIQUE,
+  created_at TEXT NOT NULL,
+  revoked_at TEXT,
+  CHECK ((role = 'patient') = (patient_id IS NOT NULL))
+);
+CREATE TABLE audit_log (
+  id {id},
+  at TEXT NOT NULL,
+  actor_label TEXT NOT NULL,
+  actor_role TEXT NOT NULL,
+  action TEXT NOT NULL,
+  patient_code TEXT,
+  detail TEXT
+);
+CREATE INDEX audit_log_by_patient ON audit_log (patient_code, at);
+CREATE TABLE prescribed_plans (
+  id {id},
+  patient_id BIGINT NOT NULL REFERENCES patients(id),
+  plan_json TEXT NOT NULL,
+  author TEXT NOT NULL,
+  created_at TEXT NOT NULL,
+  taken_by_session BIGINT REFERENCES sessions(id)
+);
+CREATE INDEX prescribed_plans_by_patient ON prescribed_plans (patient_id, id);
+)sql";
+
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
   for (auto pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
     s.replace(pos, from.size(), to);
@@ -108,7 +144,7 @@ void replace_all(std::string& s, const std::string& from, const std::string& to)
 }  // namespace
 
 const std::vector<Migration>& schema_migrations() {
-  static const std::vector<Migration> migrations{{1, kVersion1}};
+  static const std::vector<Migration> migrations{{1, kVersion1}, {2, kVersion2}};
   return migrations;
 }
 

@@ -146,17 +146,26 @@ const std::string kProgressSql = [] {
 
 }  // namespace
 
-void check_patient_code(const std::string& code) {
-  if (code.empty() || code.size() > 64)
-    throw UsageError("a patient code must have 1..64 characters (got " +
-                     std::to_string(code.size()) + ")");
-  for (const char c : code) {
+namespace {
+/// 1..64 letters, digits, '-', '_' and the characters of `extra`; UsageError naming `what`.
+void check_name(const std::string& s, const std::string& what, std::string_view extra,
+                const std::string& rule) {
+  if (s.empty() || s.size() > 64)
+    throw UsageError(what + " must have 1..64 characters (got " + std::to_string(s.size()) + ")");
+  for (const char c : s) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '-' || c == '_';
-    if (!ok)
-      throw UsageError(
-          "a patient code may hold only letters, digits, '-' and '_' (a pseudonym, not a name)");
+                    c == '-' || c == '_' || extra.find(c) != std::string_view::npos;
+    if (!ok) throw UsageError(what + " may hold only " + rule);
   }
+}
+}  // namespace
+
+void check_patient_code(const std::string& code) {
+  check_name(code, "a patient code", "", "letters, digits, '-' and '_' (a pseudonym, not a name)");
+}
+
+void check_token_label(const std::string& label) {
+  check_name(label, "a token label", ".@", "letters, digits, '-', '_', '.' and '@'");
 }
 
 std::string_view log_format_name(LogFormat f) {
@@ -410,6 +419,25 @@ std::filesystem::path default_database_path() {
   return "armtrack.db";
 }
 
+namespace {
+std::string hex(const unsigned char* md, unsigned int len) {
+  std::string out;
+  char b[3];
+  for (unsigned int i = 0; i < len; ++i) {
+    std::snprintf(b, sizeof b, "%02x", md[i]);
+    out += b;
+  }
+  return out;
+}
+}  // namespace
+
+std::string sha256_hex(std::string_view data) {
+  std::array<unsigned char, EVP_MAX_MD_SIZE> md;
+  unsigned int len = 0;
+  EVP_Digest(data.data(), data.size(), md.data(), &len, EVP_sha256(), nullptr);
+  return hex(md.data(), len);
+}
+
 std::string file_sha256(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot read (for its SHA-256)");
@@ -424,13 +452,7 @@ std::string file_sha256(const std::filesystem::path& path) {
   unsigned int len = 0;
   EVP_DigestFinal_ex(ctx, md.data(), &len);
   EVP_MD_CTX_free(ctx);
-  std::string hex;
-  char b[3];
-  for (unsigned int i = 0; i < len; ++i) {
-    std::snprintf(b, sizeof b, "%02x", md[i]);
-    hex += b;
-  }
-  return hex;
+  return hex(md.data(), len);
 }
 
 }  // namespace armtrack::store

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "armtrack/store/database.hpp"
@@ -94,6 +95,41 @@ struct ProgressRow {
   std::vector<double> metric_means;  ///< in the order of train::metric_columns()
 };
 
+/// An access token as the store keeps it (docs/access.md): never the token itself, only its
+/// SHA-256. role: patient, therapist or admin; a patient token names its patient.
+struct AccessToken {
+  std::int64_t id = 0;
+  std::string role;
+  std::string label;    ///< unique, also after revocation (the audit log names tokens by it)
+  std::string patient;  ///< patient code of a patient token; empty otherwise
+  std::string created_at;
+  std::string revoked_at;  ///< empty while the token is valid
+};
+
+/// One line of the audit log: who (the token's label and role) did what to whose data.
+struct AuditEntry {
+  std::int64_t id = 0;
+  std::string at;  ///< UTC ISO 8601 (set by audit())
+  std::string actor_label;
+  std::string actor_role;
+  std::string action;   ///< e.g. "read progress", "write plan"
+  std::string patient;  ///< patient code; empty for reads of no one patient (the list)
+  std::string detail;
+};
+
+/// A plan a therapist prescribed for a patient's next session (train::plan_to_json text).
+struct PrescribedPlan {
+  std::int64_t id = 0;
+  std::string patient;
+  std::string plan_json;
+  std::string author;
+  std::string created_at;
+  std::optional<std::int64_t> taken_by_session;  ///< the session that started with it
+};
+
+/// Letters, digits, '-', '_', '.' and '@', 1..64 characters. Throws UsageError otherwise.
+void check_token_label(const std::string& label);
+
 class SessionStore {
  public:
   /// Opens the database (database.hpp's open_database) and brings its schema up to date.
@@ -143,6 +179,38 @@ class SessionStore {
   /// per-exercise summaries every trial write keeps up to date).
   std::vector<ProgressRow> progress(const std::string& patient);
 
+  // Access (store/access.cpp, docs/access.md).
+
+  /// Creates a token of `role` (patient, therapist, admin) named `label`; a patient token
+  /// belongs to `patient` (required; the others take none). Returns the token itself — the one
+  /// time it exists outside the caller: only its SHA-256 is stored. Throws UsageError for a bad
+  /// role, label or patient combination, InputError for an unknown patient or a label in use.
+  std::string add_token(const std::string& role, const std::string& label,
+                        const std::string& patient = "");
+  /// Every token, revoked ones too, oldest first.
+  std::vector<AccessToken> tokens();
+  /// Throws InputError if there is no such label or it is revoked already.
+  void revoke_token(const std::string& label);
+  /// The valid (not revoked) token whose SHA-256 is the token's, if any.
+  std::optional<AccessToken> find_token(std::string_view token);
+
+  /// Appends to the audit log (at = now).
+  void audit(const AuditEntry& entry);
+  /// The audit log, newest first: of one patient if `patient` is set; at most `limit` lines.
+  std::vector<AuditEntry> audit_log(const std::optional<std::string>& patient = std::nullopt,
+                                    std::size_t limit = 1000);
+
+  /// Prescribes a plan (checked by the caller with train::parse_plan) for the patient's next
+  /// session. Throws InputError if the patient is unknown. Returns its id.
+  std::int64_t prescribe_plan(const std::string& patient, const std::string& plan_json,
+                              const std::string& author);
+  /// The patient's prescribed plans, newest first.
+  std::vector<PrescribedPlan> prescribed_plans(const std::string& patient);
+  /// The newest plan of the patient that no session has taken yet.
+  std::optional<PrescribedPlan> pending_plan(const std::string& patient);
+  /// Marks the plan taken by `session` (InputError if it is unknown or taken already).
+  void take_plan(std::int64_t plan, std::int64_t session);
+
  private:
   std::int64_t patient_id(const std::string& code);
   void insert_trials(std::int64_t session, const std::vector<train::TrialResult>& trials);
@@ -153,6 +221,8 @@ class SessionStore {
 /// $XDG_DATA_HOME/armtrack/armtrack.db, else ~/.local/share/armtrack/armtrack.db.
 std::filesystem::path default_database_path();
 
+/// SHA-256 of bytes, lower-case hex.
+std::string sha256_hex(std::string_view data);
 /// SHA-256 of a file, lower-case hex. Throws InputError if it cannot be read.
 std::string file_sha256(const std::filesystem::path& path);
 
