@@ -133,6 +133,22 @@ function applyPose(m) {
   if (m.tracking === 'table_top') placeElbowPad(m.joints.elbow);
 }
 
+// A therapist's instruction (the dashboard's live panel): a banner until the patient presses OK.
+// The server repeats the latest to a page that (re)connects: one already dismissed stays away.
+const instructionKey = (m) => `armtrack-instruction:${m.session}:${m.at_s}:${m.text}`;
+function showInstruction(m) {
+  state.instruction = m;
+  if (sessionStorage.getItem(instructionKey(m))) return;
+  el('therapist-message-text').textContent = m.text;
+  el('therapist-message').querySelector('.from').textContent =
+      `Message from your therapist${m.from ? ` (${m.from})` : ''}`;
+  el('therapist-message').hidden = false;
+}
+el('therapist-message-ok').addEventListener('click', () => {
+  el('therapist-message').hidden = true;
+  if (state.instruction) sessionStorage.setItem(instructionKey(state.instruction), '1');
+});
+
 function onMessage(text) {
   const m = JSON.parse(text);
   if (m.type === 'hello') {
@@ -146,6 +162,7 @@ function onMessage(text) {
   }
   if (m.type === 'train_geometry') { training.onGeometry(m); return; }
   if (m.type === 'train') { training.onTrain(m); return; }
+  if (m.type === 'instruction') { showInstruction(m); return; }
   if (m.type === 'error') { console.warn('armtrack server:', m.message); return; }
   if (m.type !== 'pose') return;
   if (state.lastSeq >= 0 && m.seq !== state.lastSeq + decimate) state.seqGaps++;

@@ -49,7 +49,12 @@ json feed(LiveTraining& t, double& time, double seconds, const Vec3& hook) {
 
 ApiResponse call(const TrainingApi& api, const std::string& method, const std::string& path,
                  const std::string& body = "") {
-  return handle_training_api(api, {method, path, body});
+  ApiRequest request;
+  request.method = method;
+  request.path = path;
+  request.body = body;
+  request.target = path;
+  return handle_training_api(api, request);
 }
 
 TEST(LiveTraining, WorkspaceModeFollowsTheSegments) {
@@ -57,6 +62,29 @@ TEST(LiveTraining, WorkspaceModeFollowsTheSegments) {
   EXPECT_EQ(workspace_mode_for({"forearm", "upper_arm"}), train::WorkspaceMode::kFreeSpace);
   EXPECT_EQ(workspace_mode_for({"forearm"}), train::WorkspaceMode::kTableTop);
   EXPECT_EQ(workspace_mode_for({}), train::WorkspaceMode::kTableTop);
+}
+
+// What the dashboard's live panel reads, and a therapist's instruction on the stream (retained).
+TEST(LiveTraining, LiveStatusAndInstructions) {
+  Published out;
+  LiveTraining t(train::default_plan(), kFree, 7, out.publish());
+  double time = 0.0;
+  feed(t, time, 3.0, kFree.home());
+  const json live = t.live_json();
+  EXPECT_EQ(live["session"], 1);
+  EXPECT_EQ(live["now"]["status"], "trial");
+  EXPECT_EQ(live["now"]["exercise"], "reach");
+  EXPECT_FALSE(live["now"].contains("objects"));
+  EXPECT_TRUE(live["trials"].is_array());
+  t.instruct("Slower, please", "dr-k");
+  ASSERT_FALSE(out.messages.empty());
+  const json& m = out.messages.back();
+  EXPECT_EQ(m["type"], "instruction");
+  EXPECT_EQ(m["text"], "Slower, please");
+  EXPECT_EQ(m["from"], "dr-k");
+  EXPECT_EQ(m["session"], 1);
+  EXPECT_NEAR(m["at_s"].get<double>(), t.last_pose_s(), 1e-9);
+  EXPECT_EQ(out.keys.back(), "instruction");
 }
 
 TEST(LiveTraining, PublishesEventsGeometryAndAFrameState) {

@@ -337,6 +337,48 @@ TEST_F(ServerTest, OtherTokensAuthenticateAsTheirPrincipal) {
   EXPECT_EQ(log().find(therapist), std::string::npos) << "a token must never be logged";
 }
 
+// ServerConfig::path_roles: a role-gated path answers 401 without a token, 403 to a lesser role
+// (HTML for a page, JSON under /api/), the file to the role; other paths are not affected.
+TEST_F(ServerTest, RoleGatedPathsNeedTheirRole) {
+  std::ofstream(dir_.path() / "web" / "dashboard.html") << "<!doctype html><title>dash</title>";
+  std::ofstream(dir_.path() / "web" / "dashboard.js") << "export {};";
+  ServerConfig cfg = config();
+  cfg.token_principal = {Role::patient, "session", "P01"};
+  const std::string therapist = "feedfacefeedfacefeedfacefeedface";
+  const std::string admin = "adadadadadadadadadadadadadadadad";
+  cfg.authenticate = [&](std::string_view t) -> std::optional<Principal> {
+    if (t == therapist) return Principal{Role::therapist, "dr-a", ""};
+    if (t == admin) return Principal{Role::admin, "adm", ""};
+    return std::nullopt;
+  };
+  cfg.path_roles = {{"/dashboard", Role::therapist}, {"/api/admin/", Role::admin}};
+  cfg.api = [](const ApiRequest&) -> ApiResponse { return {200, "{\"ok\":true}"}; };
+  Server s(cfg);
+  const auto bearer = [](const std::string& t) { return "Authorization: Bearer " + t + "\r\n"; };
+  EXPECT_EQ(http_status(get(s, "/dashboard.html")), 401);
+  const std::string page = get(s, "/dashboard.html", bearer(kToken));
+  EXPECT_EQ(http_status(page), 403);
+  EXPECT_NE(page.find("text/html"), std::string::npos) << page;
+  EXPECT_NE(page.find("This page is for therapists"), std::string::npos) << page;
+  EXPECT_EQ(http_status(get(s, "/dashboard.js?token=" + std::string(kToken))), 403);
+  EXPECT_EQ(http_status(get(s, "/index.html", bearer(kToken))), 200);  // the patient's own page
+  const std::string ok = get(s, "/dashboard.html?token=" + therapist);
+  EXPECT_EQ(http_status(ok), 200);
+  EXPECT_NE(ok.find("<title>dash</title>"), std::string::npos);
+  EXPECT_NE(ok.find("Set-Cookie: armtrack_token=" + therapist), std::string::npos) << ok;
+  EXPECT_EQ(http_status(get(s, "/dashboard.js", "Cookie: armtrack_token=" + therapist + "\r\n")),
+            200);
+  // The strictest matching prefix counts; the API answers JSON.
+  const std::string api = get(s, "/api/admin/tokens", bearer(therapist));
+  EXPECT_EQ(http_status(api), 403);
+  EXPECT_NE(api.find(R"({"error":"/api/admin/tokens needs an admin token)"), std::string::npos)
+      << api;
+  EXPECT_EQ(http_status(get(s, "/api/admin/tokens", bearer(admin))), 200);
+  EXPECT_EQ(http_status(get(s, "/dashboard.html", bearer(admin))), 200);
+  EXPECT_EQ(http_status(get(s, "/api/other", bearer(kToken))), 200);
+  EXPECT_NE(log().find("/dashboard.html needs a therapist token"), std::string::npos) << log();
+}
+
 // Events reach every viewer whatever its decimation, are never dropped for a lagging viewer, and
 // the retained one is sent to a viewer that connects later, right after the hello.
 TEST_F(ServerTest, EventsAreNotDecimatedAndRetainedOnesGreetNewViewers) {

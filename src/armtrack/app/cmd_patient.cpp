@@ -1,6 +1,6 @@
-// `armtrack patient add|list|show|note`: the patients of the session store (docs/store.md) —
-// pseudonymous codes only; side, arm lengths, device and calibration file; per patient the
-// sessions, the progress per exercise and the therapist's notes.
+// `armtrack patient add|list|show|note|plan`: the patients of the session store (docs/store.md)
+// — pseudonymous codes only; side, arm lengths, device and calibration file; per patient the
+// sessions, the progress per exercise, the therapist's notes and the prescribed next plan.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +11,7 @@
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/store/session_store.hpp"
+#include "armtrack/train/plan.hpp"
 
 namespace armtrack::app {
 namespace {
@@ -22,6 +23,7 @@ struct PatientOptions {
   std::string note;
   std::string author = "therapist";
   std::optional<std::int64_t> note_session;
+  std::string plan;
 };
 
 std::string number(double v, const char* format = "%.3f") {
@@ -113,8 +115,24 @@ int run_note(const PatientOptions& o) {
   return 0;
 }
 
+int run_plan(const PatientOptions& o) {
+  store::check_patient_code(o.code);
+  // Checked as serve/demo will read it; stored as plan_to_json writes it.
+  const std::string json = train::plan_to_json(train::read_plan(o.plan)).dump();
+  store::SessionStore db(db_location(o.db));
+  if (!db.find_patient(o.code))
+    throw InputError("no patient '" + o.code + "' (add it with `armtrack patient add " + o.code +
+                     "`)");
+  const std::int64_t id = db.prescribe_plan(o.code, json, o.author);
+  std::printf("plan %lld prescribed for patient %s: the next `serve`/`demo --patient %s` starts "
+              "with it\n",
+              static_cast<long long>(id), o.code.c_str(), o.code.c_str());
+  return 0;
+}
+
 const Registration reg{
-    "patient", "Patients of the session store: add, list, show (sessions, progress, notes), note",
+    "patient",
+    "Patients of the session store: add, list, show (sessions, progress, notes), note, plan",
     [](CLI::App& sub) {
       auto o = std::make_shared<PatientOptions>();
       sub.require_subcommand(1);
@@ -143,12 +161,20 @@ const Registration reg{
       note->add_option("--author", o->author, "Who writes it")->capture_default_str();
       note->add_option("--session", o->note_session, "The session it is about");
       add_db_option(*note, o->db);
-      return [o, add, list, show, note] {
+      auto* plan = sub.add_subcommand(
+          "plan", "Prescribe the plan of a patient's next session (serve/demo --patient pick it up)");
+      plan->add_option("code", o->code, "Patient code")->required();
+      plan->add_option("--plan", o->plan, "Training plan JSON (docs/training.md, \"Plan\")")
+          ->required();
+      plan->add_option("--author", o->author, "Who prescribes it")->capture_default_str();
+      add_db_option(*plan, o->db);
+      return [o, add, list, show, note, plan] {
+        if (plan->parsed()) return run_plan(*o);
         if (add->parsed()) return run_add(*o);
         if (list->parsed()) return run_list(*o);
         if (show->parsed()) return run_show(*o);
         if (note->parsed()) return run_note(*o);
-        throw UsageError("give add, list, show or note");
+        throw UsageError("give add, list, show, note or plan");
       };
     }};
 

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "armtrack/app/clinic_wiring.hpp"
 #include "armtrack/app/command.hpp"
 #include "armtrack/app/retention_options.hpp"
 #include "armtrack/app/store_options.hpp"
@@ -198,6 +199,11 @@ inline void finish_live_options(LiveOptions& o) {
   }
 }
 
+/// The viewer's URL with the dashboard's page and no token: "http://host:port/dashboard.html".
+inline std::string dashboard_url(const std::string& viewer_url) {
+  return viewer_url.substr(0, viewer_url.find("/?")) + "/dashboard.html?token=…";
+}
+
 /// Makes the board of the session (after the flags were checked): a serial port or the emulator.
 using MakeBoard = std::function<std::unique_ptr<live::BoardLink>()>;
 
@@ -206,12 +212,15 @@ using MakeBoard = std::function<std::unique_ptr<live::BoardLink>()>;
 inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard& make_board) {
   finish_live_options(o);
   // The patient's record: checked before anything starts, told about every trial as it ends.
+  // The store also answers the dashboard: its tokens, /api/clinic/, the prescribed plan.
   std::unique_ptr<StoreRecorder> recorder;
+  std::optional<ClinicWiring> clinic;
   if (!o.patient.empty()) {
     if (o.no_training) throw UsageError("--patient records training: drop --no-training");
     store::check_patient_code(o.patient);
     recorder = std::make_unique<StoreRecorder>(db_location(o.db), o.patient, command);
     o.session.observer = recorder.get();
+    clinic = wire_clinic(o.session, db_location(o.db), o.patient, !o.plan.empty(), *recorder);
   } else if (!o.db.empty()) {
     throw UsageError("--db needs --patient CODE");
   }
@@ -219,22 +228,35 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   std::optional<live::LiveSession> session_holder;
   session_holder.emplace(o.session, *board);
   try {
-    session_holder->start();
-  } catch (const live::ListenError& e) {
-    if (!o.any_port_if_busy) throw;
-    std::fprintf(stderr, "armtrack %s: %s; using a free port instead\n", command, e.what());
-    session_holder.reset();
-    o.session.server.port = 0;
-    session_holder.emplace(o.session, *board);
-    session_holder->start();
+    try {
+      session_holder->start();
+    } catch (const live::ListenError& e) {
+      if (!o.any_port_if_busy) throw;
+      std::fprintf(stderr, "armtrack %s: %s; using a free port instead\n", command, e.what());
+      session_holder.reset();
+      o.session.server.port = 0;
+      session_holder.emplace(o.session, *board);
+      session_holder->start();
+    }
+  } catch (const live::ListenError&) {
+    throw;
+  } catch (const InputError& e) {
+    // A prescribed plan this board cannot play (a shoulder movement on a table-top board).
+    if (!clinic || !clinic->plan) throw;
+    throw InputError(clinic->plan_note() + ": " + e.what() + " (prescribe another plan or give --plan)");
   }
   live::LiveSession& session = *session_holder;
+  if (clinic) clinic->training->store(session.training());
   const std::string viewer = session.viewer_url();
   std::printf("viewer: %s\nstream: %s\n", viewer.c_str(), session.stream_url().c_str());
   std::fflush(stdout);
-  std::fprintf(stderr, "armtrack %s: session %s, device %s, recording %s\n", command,
+  std::fprintf(stderr, "armtrack %s: session %s, device %s, recording %s%s\n", command,
                session.session_id().c_str(), session.device_path().c_str(),
-               session.recording().string().c_str());
+               session.recording().string().c_str(),
+               clinic && clinic->plan ? (", " + clinic->plan_note()).c_str() : "");
+  if (clinic)
+    std::fprintf(stderr, "armtrack %s: dashboard for therapists: %s (with a therapist token)\n",
+                 command, dashboard_url(viewer).c_str());
   housekeep_recordings(command, session.recording().parent_path(), o.retention,
                        session.recording());
   if (!live::is_loopback_address(o.listen)) {
@@ -278,6 +300,7 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
     }
   }
   std::fprintf(stderr, "armtrack %s: stopping\n", command);
+  if (clinic) clinic->training->store(nullptr);
   session.stop();
   if (const std::string err = session.recording_error(); !err.empty()) {
     std::fprintf(stderr, "armtrack %s: %s; NOT RECORDED: %s\n", command,

@@ -44,6 +44,11 @@ void StoreRecorder::begin_pending() {
   guarded([&] {
     current_ = store_.begin_session(s);
     sessions_.push_back(current_);
+    if (plan_to_take_) {
+      const std::int64_t plan = *plan_to_take_;
+      plan_to_take_.reset();
+      store_.take_plan(plan, current_);
+    }
   });
 }
 
@@ -108,6 +113,11 @@ void StoreRecorder::run_stopped(double last_s) {
   if (last != 0)
     std::fprintf(stderr, "armtrack: patient %s: session %lld stored\n", patient_.c_str(),
                  static_cast<long long>(last));
+}
+
+void StoreRecorder::take_plan_with_first_session(std::int64_t plan) {
+  std::lock_guard lock(mutex_);
+  plan_to_take_ = plan;
 }
 
 std::vector<std::int64_t> StoreRecorder::sessions() const {

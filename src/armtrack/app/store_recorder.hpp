@@ -29,6 +29,9 @@ class StoreRecorder final : public live::TrainingObserver {
   void control(int session, std::string_view action, double after_s) override;
   void run_stopped(double last_s) override;
 
+  /// Marks the prescribed plan `plan` taken by the run's first session (when it is stored).
+  void take_plan_with_first_session(std::int64_t plan);
+
   /// Store ids of the run's sessions, in order.
   std::vector<std::int64_t> sessions() const;
 
@@ -49,6 +52,7 @@ class StoreRecorder final : public live::TrainingObserver {
   bool plan_done_ = false;                    ///< the current session's plan completed
   std::vector<std::int64_t> sessions_;
   bool reported_error_ = false;
+  std::optional<std::int64_t> plan_to_take_;  ///< a prescribed plan the first session plays
 };
 
 }  // namespace armtrack::app

@@ -1,1 +1,1 @@
-armtrack_module(live armtrack::train armtrack::arm armtrack::io armtrack::protocol armtrack::core Boost::boost OpenSSL::SSL OpenSSL::Crypto PkgConfig::MOSQUITTO PkgConfig::LIBLO Threads::Threads nlohmann_json::nlohmann_json)
+armtrack_module(live armtrack::store armtrack::train armtrack::arm armtrack::io armtrack::protocol armtrack::core Boost::boost OpenSSL::SSL OpenSSL::Crypto PkgConfig::MOSQUITTO PkgConfig::LIBLO Threads::Threads nlohmann_json::nlohmann_json)

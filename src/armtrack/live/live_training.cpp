@@ -5,6 +5,7 @@
 
 #include "armtrack/live/frame.hpp"
 #include "armtrack/train/training_engine.hpp"
+#include "armtrack/train/trial_result.hpp"
 
 namespace armtrack::live {
 
@@ -167,6 +168,27 @@ nlohmann::json LiveTraining::trials_json() const {
   head["trials"] = std::move(trials);
   head["summary"] = summary.to_json();
   return head;
+}
+
+nlohmann::json LiveTraining::live_json() const {
+  json j = trials_json();
+  json now;
+  {
+    std::lock_guard lock(mutex_);
+    now = engine_->state_json();
+    now["session"] = session_;
+  }
+  now.erase("objects");
+  j["now"] = std::move(now);
+  return j;
+}
+
+void LiveTraining::instruct(const std::string& text, const std::string& from) {
+  std::lock_guard lock(mutex_);
+  if (!publish_) return;
+  const json msg = {{"type", "instruction"}, {"v", kStreamVersion},    {"text", text},
+                    {"from", from},          {"session", session_}, {"at_s", train::number_or_null(last_pose_s_)}};
+  publish_(msg.dump(), "instruction");
 }
 
 }  // namespace armtrack::live

@@ -68,6 +68,15 @@ class LiveTraining {
   /// TrialResult field) and the summary (GET /api/trials).
   nlohmann::json trials_json() const;
 
+  /// What a therapist follows live: trials_json() plus `now` — status, trial, exercise, level,
+  /// phase, time left and score of the trial under way (the pose message's `train` fields
+  /// without the objects).
+  nlohmann::json live_json() const;
+
+  /// Publishes a therapist's instruction to every viewer (and retains it for a viewer that
+  /// connects later): {"type":"instruction","v":…,"text":…,"from":…,"at_s":…}.
+  void instruct(const std::string& text, const std::string& from);
+
   /// Publishes the current geometry message again (for a server that was not listening yet).
   void announce();
 

@@ -34,6 +34,11 @@ inline std::optional<Role> role_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+/// patient < therapist < admin: whether `have` may do what `need` may.
+inline bool role_at_least(Role have, Role need) {
+  return static_cast<int>(have) >= static_cast<int>(need);
+}
+
 /// True for the therapist and admin roles (the dashboard, other patients' data).
 inline bool is_clinician(Role r) { return r == Role::therapist || r == Role::admin; }
 

@@ -42,6 +42,13 @@ struct ApiResponse {
 /// path is not its own (the next route is asked).
 using ApiRoute = std::function<std::optional<ApiResponse>(const ApiRequest&)>;
 
+/// Paths that need more than the patient role: every request whose path starts with `prefix`
+/// (e.g. "/dashboard" for /dashboard.html, .js, .css) needs at least `role`.
+struct PathRole {
+  std::string prefix;
+  Role role = Role::therapist;
+};
+
 /// Default cap on simultaneous viewers (ServerConfig::max_viewers), from the measurement in
 /// bench/README.md, 'Live server under load'.
 inline constexpr std::size_t kDefaultMaxViewers = 256;
@@ -63,6 +70,9 @@ struct ServerConfig {
   /// principal a token belongs to, or empty when it is unknown or revoked. Called on the I/O
   /// thread for a request whose token is not `token`; must be quick and thread-safe.
   std::function<std::optional<Principal>(std::string_view token)> authenticate;
+  /// Role-gated paths (files and /api/ alike): a request with a valid token of a lesser role
+  /// gets 403 (an HTML page for a page, JSON under /api/, text otherwise); without a token 401.
+  std::vector<PathRole> path_roles;
   /// Origins (scheme://host[:port]) allowed to open the stream and to PUT/POST, besides
   /// default_allowed_origins() of the listen address and port (security.hpp: loopback names,
   /// the listen address, for a wildcard address the interfaces and the host name). The Host

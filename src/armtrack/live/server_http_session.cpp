@@ -176,6 +176,8 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
       authenticated_ = true;
       impl_.remove_pending(pending_id_);
     }
+    if (const PathRole* gate = gate_of(*path); gate && !role_at_least(principal_.role, gate->role))
+      return refuse_role(req, *path, *gate);
     if (websocket::is_upgrade(req)) {
       if (*path != "/stream")
         return refuse(req, http::status::not_found, "no stream at " + *path, "not found");
@@ -236,6 +238,36 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
       res.prepare_payload();
     }
     send(std::move(res), !req.keep_alive());
+  }
+
+  /// The strictest ServerConfig::path_roles entry whose prefix the path starts with.
+  const PathRole* gate_of(const std::string& path) const {
+    const PathRole* gate = nullptr;
+    for (const PathRole& g : impl_.cfg.path_roles)
+      if (path.starts_with(g.prefix) && (!gate || role_at_least(g.role, gate->role))) gate = &g;
+    return gate;
+  }
+
+  /// 403 for a token whose role is too low for the path: readable for the person who opened it.
+  void refuse_role(const Request& req, const std::string& path, const PathRole& gate) {
+    const std::string need(role_name(gate.role));
+    const std::string have(role_name(principal_.role));
+    const auto a = [](const std::string& w) { return w == "admin" ? "an " + w : "a " + w; };
+    const std::string why = path + " needs " + a(need) + " token (this one is " + a(have) + "'s)";
+    if (path.starts_with("/api/")) return refuse_api(req, http::status::forbidden, why);
+    ++impl_.refused;
+    impl_.log("refused " + std::string(req.method_string()) + " from " + peer_ + ": " + why);
+    Response res = error_response(req, http::status::forbidden, why);
+    if (path.ends_with(".html") || path.ends_with("/")) {
+      res.set(http::field::content_type, "text/html; charset=utf-8");
+      res.body() = "<!doctype html><html lang=\"en\"><meta charset=\"utf-8\"><title>armtrack — "
+                   "not allowed</title><body style=\"font:18px system-ui;margin:3em\"><h1>Not "
+                   "allowed</h1><p>This page is for " + need + "s. The token you used is " +
+                   a(have) + "'s token.</p><p>Ask the clinic for " + a(need) +
+                   " token, or open the training page the patient's armtrack printed.</p>\n";
+      res.prepare_payload();
+    }
+    send(std::move(res), /*close_after=*/true);
   }
 
   // The message may quote the request (a path): escaped, so never binary or invalid UTF-8.
