@@ -110,7 +110,7 @@ TEST_F(AccessCli, APrescribedPlanIsPlayedByTheNextDemoOnce) {
   EXPECT_EQ(r.output.find("prescribed by"), std::string::npos) << r.output;
   ASSERT_EQ(arm("patient plan P-01 --plan " + plan).exit_code, 0);
   r = arm(demo + " --plan " +
-          write("own.json", R"({"exercises":[{"exercise":"open_to_width","level":1}]})"));
+          write("own.json", R"({"exercises":[{"exercise":"open_to_width","level":1,"repetitions":1}]})"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.find("prescribed by"), std::string::npos) << r.output;
   EXPECT_TRUE(s.pending_plan("P-01"));

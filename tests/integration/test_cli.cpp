@@ -78,7 +78,7 @@ TEST(Cli, EverySubcommandHasHelpAndRejectsUnknownFlags) {
   // an empty list).
   for (const char* name : {"allan", "arm", "calibrate", "convert", "demo", "emulate", "eval",
                            "orient", "patient", "record", "report", "serve", "session",
-                           "simulate"}) {
+                           "simulate", "token"}) {
     EXPECT_NE(std::find(subs.begin(), subs.end(), name), subs.end())
         << "missing subcommand " << name;
   }

@@ -199,9 +199,10 @@ inline void finish_live_options(LiveOptions& o) {
   }
 }
 
-/// The viewer's URL with the dashboard's page and no token: "http://host:port/dashboard.html".
+/// The viewer's URL turned into the dashboard's, for a therapist's token:
+/// "http://host:port/dashboard.html?token=THERAPIST_TOKEN".
 inline std::string dashboard_url(const std::string& viewer_url) {
-  return viewer_url.substr(0, viewer_url.find("/?")) + "/dashboard.html?token=…";
+  return viewer_url.substr(0, viewer_url.find("/?")) + "/dashboard.html?token=THERAPIST_TOKEN";
 }
 
 /// Makes the board of the session (after the flags were checked): a serial port or the emulator.
@@ -241,9 +242,11 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   } catch (const live::ListenError&) {
     throw;
   } catch (const InputError& e) {
-    // A prescribed plan this board cannot play (a shoulder movement on a table-top board).
+    // Perhaps a prescribed plan this board cannot play (a shoulder movement on a table-top
+    // board): say which plan the start was given.
     if (!clinic || !clinic->plan) throw;
-    throw InputError(clinic->plan_note() + ": " + e.what() + " (prescribe another plan or give --plan)");
+    throw InputError(std::string(e.what()) + " (starting with " + clinic->plan_note() +
+                     "; --plan FILE plays another)");
   }
   live::LiveSession& session = *session_holder;
   if (clinic) clinic->training->store(session.training());
@@ -255,7 +258,9 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
                session.recording().string().c_str(),
                clinic && clinic->plan ? (", " + clinic->plan_note()).c_str() : "");
   if (clinic)
-    std::fprintf(stderr, "armtrack %s: dashboard for therapists: %s (with a therapist token)\n",
+    std::fprintf(stderr,
+                 "armtrack %s: dashboard for therapists: %s (`armtrack token add --role "
+                 "therapist` makes a token)\n",
                  command, dashboard_url(viewer).c_str());
   housekeep_recordings(command, session.recording().parent_path(), o.retention,
                        session.recording());
