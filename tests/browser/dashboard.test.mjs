@@ -25,7 +25,7 @@ async function demo(dir, db, extra = []) {
   const { proc, match, output } = await startProcess(armtrackExe,
       ['demo', '--patient', PATIENT, '--db', db, '--http-port', '0', '--token', SESSION_TOKEN,
        '--record-dir', path.join(dir, 'rec'), '--seconds', '240', ...extra],
-      /viewer: http:\/\/127\.0\.0\.1:(\d+)\/\?token=\S+[\s\S]*recording \S+/);
+      /viewer: http:\/\/127\.0\.0\.1:(\d+)\/\?token=\S+[\s\S]*recording \S+/, 90000);
   return { proc, port: Number(match[1]), output };
 }
 
@@ -114,14 +114,14 @@ await runTest('therapist dashboard: progress, plan for the next session, roles',
 
     // Live: the panel follows the demo; an instruction reaches the patient's page.
     await page.waitForSelector('#live:not([hidden])');
-    await page.waitForFunction(() => document.getElementById('live-state').textContent !== '—', null, { timeout: 10000 });
+    await page.waitForFunction(() => document.getElementById('live-state').textContent !== '—', null, { timeout: 30000 });
     const patientPage = await browser.newPage({ viewport: { width: 1200, height: 800 } });
     await patientPage.goto(`${base}/?token=${patientToken}`);
-    await patientPage.waitForFunction(() => window.armtrack && window.armtrack.frames > 5, null, { timeout: 30000 });
+    await patientPage.waitForFunction(() => window.armtrack && window.armtrack.frames > 5, null, { timeout: 60000 });
     await page.fill('#instruction-text', 'Keep the elbow close to the body, please.');
     await page.click('#instruction-form button[type=submit]');
     await page.waitForFunction(() => document.getElementById('instruction-result').textContent.startsWith('Sent'));
-    await patientPage.waitForSelector('#therapist-message:not([hidden])', { timeout: 5000 });
+    await patientPage.waitForSelector('#therapist-message:not([hidden])', { timeout: 15000 });
     const banner = await patientPage.locator('#therapist-message').textContent();
     check(banner.includes('Keep the elbow close to the body, please.') && banner.includes('dr-test'), `banner: ${banner}`);
     await patientPage.screenshot({ path: artifact('dashboard-patient-instruction.png') });

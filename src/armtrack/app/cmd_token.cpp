@@ -73,7 +73,7 @@ const Registration reg{
       add_db_option(*add, o->db);
       auto* list = sub.add_subcommand("list", "List the tokens (labels and roles, never a token)");
       add_db_option(*list, o->db);
-      auto* revoke = sub.add_subcommand("revoke", "Revoke a token: it stops working at once");
+      auto* revoke = sub.add_subcommand("revoke", "Revoke a token (a running server notices within 5 s)");
       revoke->add_option("label", o->label, "Label of the token")->required();
       add_db_option(*revoke, o->db);
       return [o, add, list, revoke] {
