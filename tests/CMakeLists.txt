@@ -45,6 +45,13 @@ target_link_libraries(test_store PRIVATE armtrack::store armtrack_testing GTest:
   GTest::gtest_main armtrack_warnings)
 add_test(NAME Store.SessionStoreOnSqliteAndPostgres COMMAND test_store)
 set_tests_properties(Store.SessionStoreOnSqliteAndPostgres PROPERTIES LABELS unit TIMEOUT 600)
+# Clinic sync: a clinic server on SQLite and on PostgreSQL (the store's server fixture), a home
+# store uploading through a link that drops (tests/sync/drop_proxy.hpp). One process, like test_store.
+add_executable(test_sync ${CMAKE_CURRENT_SOURCE_DIR}/sync/test_sync.cpp)
+target_link_libraries(test_sync PRIVATE armtrack::sync armtrack_testing GTest::gtest
+  GTest::gtest_main armtrack_warnings)
+add_test(NAME Sync.UploadsToAClinicOnSqliteAndPostgres COMMAND test_sync)
+set_tests_properties(Sync.UploadsToAClinicOnSqliteAndPostgres PROPERTIES LABELS integration TIMEOUT 600)
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
 armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline
   armtrack::simulate

@@ -49,7 +49,12 @@ json feed(LiveTraining& t, double& time, double seconds, const Vec3& hook) {
 
 ApiResponse call(const TrainingApi& api, const std::string& method, const std::string& path,
                  const std::string& body = "") {
-  return handle_training_api(api, {method, path, body});
+  ApiRequest r;
+  r.method = method;
+  r.path = path;
+  r.body = body;
+  r.target = path;
+  return handle_training_api(api, r);
 }
 
 TEST(LiveTraining, WorkspaceModeFollowsTheSegments) {

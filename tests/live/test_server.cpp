@@ -337,6 +337,40 @@ TEST_F(ServerTest, OtherTokensAuthenticateAsTheirPrincipal) {
   EXPECT_EQ(log().find(therapist), std::string::npos) << "a token must never be logged";
 }
 
+// An ApiBodyRule widens the body limit and sets the content type of its part of /api/ only,
+// and only for a request whose header carries a recognised token; elsewhere 16 KiB of JSON.
+TEST_F(ServerTest, BodyRulesAllowLargerBinaryBodiesOnTheirPathOnly) {
+  ServerConfig cfg = config();
+  cfg.api_bodies = {{"PUT", "/api/blob/", "application/octet-stream", 1u << 20}};
+  cfg.api = [](const ApiRequest& r) -> ApiResponse {
+    return {200, "{\"bytes\":" + std::to_string(r.body.size()) + "}"};
+  };
+  Server s(cfg);
+  // A refused request is answered after its header: send the whole body only where it is taken.
+  const auto put = [&](const std::string& path, const std::string& type, std::size_t n,
+                       const std::string& token, bool whole = false) {
+    return raw_http_exchange("127.0.0.1", s.port(),
+                             "PUT " + path + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                                 token + "\r\nContent-Type: " + type + "\r\nContent-Length: " +
+                                 std::to_string(n) + "\r\nConnection: close\r\n\r\n" +
+                                 std::string(whole ? n : std::min<std::size_t>(n, 100), '\x01'),
+                             5000ms);
+  };
+  const std::string big = put("/api/blob/x", "application/octet-stream", 500000, kToken, true);
+  EXPECT_EQ(http_status(big), 200) << big;
+  EXPECT_NE(big.find("{\"bytes\":500000}"), std::string::npos);
+  EXPECT_EQ(http_status(put("/api/blob/x", "application/octet-stream", 2u << 20, kToken)), 431);
+  EXPECT_EQ(http_status(put("/api/blob/x", "application/json", 100, kToken)), 415)
+      << "the rule's type only";
+  EXPECT_EQ(http_status(put("/api/plan", "application/octet-stream", 100, kToken)), 415);
+  EXPECT_EQ(http_status(put("/api/plan", "application/json", 20000, kToken)), 431)
+      << "other routes keep the 16 KiB limit";
+  EXPECT_EQ(http_status(put("/api/blob/x", "application/octet-stream", 500000,
+                            std::string(32, 'b'))),
+            431)
+      << "no large body before the token is known";
+}
+
 // Events reach every viewer whatever its decimation, are never dropped for a lagging viewer, and
 // the retained one is sent to a viewer that connects later, right after the hello.
 TEST_F(ServerTest, EventsAreNotDecimatedAndRetainedOnesGreetNewViewers) {
@@ -420,6 +454,9 @@ TEST_F(ServerTest, IdleConnectionsWithoutTokenAreLimitedPerAddressAndTimedOut) {
   int timed_out = 0;
   for (int fd : idle) timed_out += closed_by_server(fd, 2500ms) ? 1 : 0;
   EXPECT_EQ(timed_out, 10) << "the 4 admitted idle ones are closed after auth_timeout";
+  // The socket closes at the expiry; the handler that logs it runs just after.
+  for (int i = 0; i < 100 && log().find("no complete request within") == std::string::npos; ++i)
+    std::this_thread::sleep_for(10ms);
   EXPECT_NE(log().find("no complete request within 2000 ms"), std::string::npos) << log();
   for (int fd : idle) ::close(fd);
   s.publish(std::make_shared<const std::string>("after"), 0);

@@ -12,6 +12,7 @@
 #include "armtrack/store/schema.hpp"
 #include "armtrack/store/session_store.hpp"
 #include "postgres_server.hpp"
+#include "store_backends.hpp"
 #include "testing.hpp"
 
 namespace armtrack {
@@ -21,23 +22,8 @@ using store::SessionStore;
 using testing::TempDir;
 using train::TrialResult;
 
-struct SqliteBackend {
-  static constexpr const char* kName = "SQLite";
-  TempDir dir;
-  std::string location() const { return (dir / "store.db").string(); }
-  static bool available(std::string&) { return true; }
-};
-
-struct PostgresBackend {
-  static constexpr const char* kName = "PostgreSQL";
-  std::string url = testing::PostgresServer::get()->fresh_url();
-  std::string location() const { return url; }
-  static bool available(std::string& why) {
-    if (testing::PostgresServer::get()) return true;
-    why = testing::PostgresServer::reason();
-    return false;
-  }
-};
+using testing::PostgresBackend;
+using testing::SqliteBackend;
 
 template <typename Backend>
 class StoreTest : public ::testing::Test {
@@ -65,13 +51,7 @@ class StoreTest : public ::testing::Test {
 };
 
 using Backends = ::testing::Types<SqliteBackend, PostgresBackend>;
-struct BackendNames {
-  template <typename T>
-  static std::string GetName(int) {
-    return T::kName;
-  }
-};
-TYPED_TEST_SUITE(StoreTest, Backends, BackendNames);
+TYPED_TEST_SUITE(StoreTest, Backends, testing::BackendNames);
 
 store::Patient patient(const std::string& code) {
   store::Patient p;

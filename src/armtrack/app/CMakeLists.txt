@@ -2,7 +2,7 @@
 # files register themselves (see command.hpp), so they are compiled into the executable directly.
 file(GLOB _app_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(armtrack ${_app_srcs})
-target_link_libraries(armtrack PRIVATE armtrack::live armtrack::store armtrack::offline armtrack::train armtrack::arm armtrack::fusion armtrack::calib
+target_link_libraries(armtrack PRIVATE armtrack::sync armtrack::live armtrack::store armtrack::offline armtrack::train armtrack::arm armtrack::fusion armtrack::calib
   armtrack::noise armtrack::simulate armtrack::io armtrack::sim armtrack::firmware armtrack::protocol armtrack::core
   CLI11::CLI11 nlohmann_json::nlohmann_json armtrack_warnings)
 target_compile_definitions(armtrack PRIVATE ARMTRACK_VERSION="${PROJECT_VERSION}")

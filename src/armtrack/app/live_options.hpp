@@ -19,6 +19,9 @@
 #include "armtrack/app/retention_options.hpp"
 #include "armtrack/app/store_options.hpp"
 #include "armtrack/app/store_recorder.hpp"
+#include "armtrack/app/sync_options.hpp"
+#include "armtrack/sync/background_sync.hpp"
+#include "armtrack/sync/https_client.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/live/board_link.hpp"
 #include "armtrack/live/live_session.hpp"
@@ -58,6 +61,8 @@ struct LiveOptions {
   bool any_port_if_busy = false;  // demo: take a free port when --http-port's is in use
   std::string patient;            // --patient CODE: record the training in the session store
   std::string db;                 // --db
+  SyncFlags sync;                 // --sync-to …: upload finished sessions to the clinic
+  double sync_wait_s = 30;        // at the end, wait this long for the upload of the run's sessions
 };
 
 inline std::pair<std::string, std::uint16_t> parse_host_port(const std::string& text,
@@ -133,6 +138,11 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
   sub.add_flag("--open", o->open, "Open the viewer in the default browser");
   sub.add_option("--seconds", o->seconds, "Stop after this many seconds (default: Ctrl-C)");
   add_patient_option(sub, o->patient, o->db, "the training sessions and their trials");
+  add_sync_options(sub, o->sync, "sync-");
+  sub.add_option("--sync-wait", o->sync_wait_s,
+                 "At the end, seconds to wait for the upload of this run's sessions (what is not "
+                 "done stays queued for the next run or `armtrack sync`)")
+      ->capture_default_str();
 }
 
 /// Completes the session settings from the flags (throws UsageError on bad combinations).
@@ -215,6 +225,18 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   } else if (!o.db.empty()) {
     throw UsageError("--db needs --patient CODE");
   }
+  // Clinic sync in the background: the backlog now, this run's sessions when it ends.
+  std::unique_ptr<sync::BackgroundSync> uploads;
+  if (!o.sync.to.empty()) {
+    if (o.patient.empty()) throw UsageError("--sync-to uploads the store's sessions: give --patient CODE");
+    sync::UploadOptions u = sync_upload_options(o.sync, "sync-");
+    sync::parse_remote_url(u.remote);
+    const std::string cmd = command;
+    u.log = [cmd](const std::string& line) {
+      std::fprintf(stderr, "armtrack %s: sync: %s\n", cmd.c_str(), line.c_str());
+    };
+    uploads = std::make_unique<sync::BackgroundSync>(db_location(o.db), std::move(u));
+  }
   const std::unique_ptr<live::BoardLink> board = make_board();
   std::optional<live::LiveSession> session_holder;
   session_holder.emplace(o.session, *board);
@@ -285,6 +307,15 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
   } else {
     std::fprintf(stderr, "armtrack %s: %s; recording %s\n", command,
                  session.status_line().c_str(), session.recording().string().c_str());
+  }
+  if (uploads) {
+    std::fprintf(stderr, "armtrack %s: uploading the finished sessions to %s (up to %.0f s)\n",
+                 command, o.sync.to.c_str(), o.sync_wait_s);
+    const sync::SyncReport r = uploads->finish(
+        std::chrono::milliseconds(static_cast<long long>(o.sync_wait_s * 1000)));
+    std::fprintf(stderr, "armtrack %s: sync: %d stored, %d already there, %d failed%s%s\n", command,
+                 r.stored, r.already, r.failed, r.error.empty() ? "" : "; last error: ",
+                 r.error.c_str());
   }
   return rc;
 }

@@ -23,7 +23,7 @@ class ListenError : public InputError {
 };
 
 /// A request under /api/ as the server hands it to ServerConfig::api (token, method, Origin and
-/// Content-Type already checked; body at most 16 KiB).
+/// Content-Type already checked; body at most 16 KiB of JSON unless an ApiBodyRule allows more).
 struct ApiRequest {
   std::string method;  ///< GET, HEAD, PUT or POST
   std::string path;    ///< percent-decoded, e.g. "/api/trials"
@@ -41,6 +41,20 @@ struct ApiResponse {
 /// One part of the /api/ tree (e.g. /api/clinic/, /api/replay/): its answer, or empty when the
 /// path is not its own (the next route is asked).
 using ApiRoute = std::function<std::optional<ApiResponse>(const ApiRequest&)>;
+
+/// Largest body of a PUT/POST under /api/ that no ApiBodyRule matches, bytes.
+inline constexpr std::size_t kDefaultApiBodyBytes = 16 * 1024;
+
+/// A part of the /api/ tree whose PUT or POST bodies are not small JSON (e.g. the clinic's raw
+/// log upload, docs/clinic.md): there, the body must have this Content-Type (only this one) and
+/// may have up to `max_body_bytes` — granted only to a request whose header already carries a
+/// recognised token, so an unauthenticated client never gets past the default 16 KiB.
+struct ApiBodyRule {
+  std::string method;        ///< "PUT" or "POST"
+  std::string path_prefix;   ///< e.g. "/api/sync/patients/" (percent-decoded path)
+  std::string content_type;  ///< e.g. "application/octet-stream" (compared case-insensitively)
+  std::size_t max_body_bytes = kDefaultApiBodyBytes;
+};
 
 /// Default cap on simultaneous viewers (ServerConfig::max_viewers), from the measurement in
 /// bench/README.md, 'Live server under load'.
@@ -96,8 +110,10 @@ struct ServerConfig {
   double log_lines_per_second = 20;
   /// Answers requests under /api/ (called on the I/O thread; must return quickly); unset → 404.
   /// PUT and POST from a browser must come from the server's own origin (or an allowed one) and
-  /// carry Content-Type application/json.
+  /// carry Content-Type application/json (or the type of the ApiBodyRule their path matches).
   std::function<ApiResponse(const ApiRequest&)> api;
+  /// Parts of /api/ with other bodies (first match wins); none by default.
+  std::vector<ApiBodyRule> api_bodies;
   /// One line a call: refused requests, client errors, connects and disconnects.
   std::function<void(const std::string&)> log;
 };

@@ -62,17 +62,51 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
   void do_read() {
     parser_.emplace();
     parser_->header_limit(impl_.cfg.max_header_bytes);
-    parser_->body_limit(16 * 1024);
+    // Beast checks a Content-Length against the limit while parsing the header: the largest
+    // any rule allows here, narrowed in on_header() once the request is known.
+    std::size_t widest = kDefaultApiBodyBytes;
+    for (const ApiBodyRule& rule : impl_.cfg.api_bodies) widest = std::max(widest, rule.max_body_bytes);
+    parser_->body_limit(widest);
     // Until it has shown the token, the connection has auth_timeout from its accept in all.
     if (authenticated_) {
       beast::get_lowest_layer(stream_).expires_after(impl_.cfg.request_timeout);
     } else {
       beast::get_lowest_layer(stream_).expires_at(auth_deadline_);
     }
+    // The header first: a body rule (ServerConfig::api_bodies) may allow a larger body.
+    http::async_read_header(stream_, buffer_, *parser_,
+                            [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+                              self->on_header(ec);
+                            });
+  }
+
+  void on_header(beast::error_code ec) {
+    if (ec) return on_read(ec);
+    std::size_t limit = kDefaultApiBodyBytes;
+    if (const ApiBodyRule* rule = body_rule(parser_->get())) {
+      bool from_query = false, matched = false;
+      if (principal_of(request_token(parser_->get(), from_query), matched) && matched)
+        limit = rule->max_body_bytes;
+    }
+    parser_->body_limit(limit);  // a chunked body is held to it while it is read
+    if (const auto length = parser_->content_length(); length && *length > limit)
+      return on_read(http::error::body_limit);
     http::async_read(stream_, buffer_, *parser_,
-                     [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
-                       self->on_read(ec);
+                     [self = this->shared_from_this()](beast::error_code ec2, std::size_t) {
+                       self->on_read(ec2);
                      });
+  }
+
+  /// The ApiBodyRule of a request's method and path, or nullptr.
+  const ApiBodyRule* body_rule(const Request& req) const {
+    const auto method = req.method_string();
+    std::optional<std::string> path;
+    for (const ApiBodyRule& rule : impl_.cfg.api_bodies) {
+      if (method != rule.method) continue;
+      if (!path) path = safe_request_path(req.target());
+      if (path && path->starts_with(rule.path_prefix)) return &rule;
+    }
+    return nullptr;
   }
 
   void on_read(beast::error_code ec) {
@@ -286,10 +320,14 @@ class HttpSession final : public Session, public std::enable_shared_from_this<Ht
       while (!base.empty() && base.back() == ' ') base.pop_back();
       std::transform(base.begin(), base.end(), base.begin(),
                      [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-      if (base != "application/json") {
+      const ApiBodyRule* rule = body_rule(req);
+      std::string wanted = rule ? rule->content_type : "application/json";
+      std::transform(wanted.begin(), wanted.end(), wanted.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      if (base != wanted) {
         return refuse_api(req, http::status::unsupported_media_type,
                           std::string(req.method_string()) + " " + path +
-                              ": Content-Type must be application/json");
+                              ": Content-Type must be " + wanted);
       }
     }
     if (!impl_.cfg.api) return refuse_api(req, http::status::not_found, "no API at " + path);

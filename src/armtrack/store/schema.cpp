@@ -100,6 +100,35 @@ CREATE TABLE notes (
 CREATE INDEX notes_by_patient ON notes (patient_id, created_at);
 )sql";
 
+/// Clinic sync (docs/clinic.md): on a home system, per session and clinic server, how far its
+/// upload got; on a clinic server, which uploaded session each stored one is (a second upload of
+/// the same session finds it here and stores nothing). At merge this is version 3 (version 2 is
+/// the dashboard's tokens and audit log); the number is its place in the list.
+const std::string kSyncTables = R"sql(
+CREATE TABLE sync_state (
+  session_id BIGINT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  remote TEXT NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('pending', 'uploading', 'done', 'failed')),
+  bytes_acked BIGINT NOT NULL DEFAULT 0,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  last_error TEXT,
+  updated_at TEXT NOT NULL,
+  acked_at TEXT,
+  remote_session BIGINT,
+  PRIMARY KEY (session_id, remote)
+);
+CREATE TABLE received_sessions (
+  session_id BIGINT NOT NULL PRIMARY KEY REFERENCES sessions(id) ON DELETE CASCADE,
+  patient_id BIGINT NOT NULL REFERENCES patients(id),
+  origin_key TEXT NOT NULL,
+  raw_log_sha256 TEXT NOT NULL,
+  raw_log_bytes BIGINT NOT NULL,
+  received_at TEXT NOT NULL,
+  received_from TEXT NOT NULL,
+  UNIQUE (patient_id, origin_key)
+);
+)sql";
+
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
   for (auto pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
     s.replace(pos, from.size(), to);
@@ -108,7 +137,7 @@ void replace_all(std::string& s, const std::string& from, const std::string& to)
 }  // namespace
 
 const std::vector<Migration>& schema_migrations() {
-  static const std::vector<Migration> migrations{{1, kVersion1}};
+  static const std::vector<Migration> migrations{{1, kVersion1}, {2, kSyncTables}};
   return migrations;
 }
 
