@@ -17,3 +17,8 @@ target_link_libraries(bench_store PRIVATE armtrack::store CLI11::CLI11)
 target_include_directories(bench_store PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_compile_definitions(bench_store PRIVATE ARMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARMTRACK_EXE="$<TARGET_FILE:armtrack>")
+# bench_sync: clinic sync through a dropping link (the test's proxy and fixture, tests/sync/).
+target_link_libraries(bench_sync PRIVATE armtrack::sync armtrack::store CLI11::CLI11)
+target_include_directories(bench_sync PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+target_compile_definitions(bench_sync PRIVATE ARMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ARMTRACK_EXE="$<TARGET_FILE:armtrack>")

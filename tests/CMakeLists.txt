@@ -55,7 +55,7 @@ set_tests_properties(Sync.UploadsToAClinicOnSqliteAndPostgres PROPERTIES LABELS 
 # Integration tests run the built `armtrack` executable and real pipes, ptys and sockets.
 armtrack_test(integration integration armtrack::live armtrack::sim armtrack::offline
   armtrack::simulate
- armtrack::store)
+ armtrack::store armtrack::sync)
 foreach(_t test_integration)
   if(TARGET ${_t})
     add_dependencies(${_t} armtrack)

@@ -88,6 +88,7 @@ class Uploader {
       return true;
     }
     auto backoff = o_.backoff_first;
+    offer_unanswered_ = false;
     int mismatches = 0;
     bool first = true;
     std::int64_t start = 0;  // the server's bytes of the log when this run began on it
@@ -191,8 +192,12 @@ class Uploader {
   }
 
   json post_offer(const std::string& base, const Offer& offer, std::int64_t id) {
+    // An offer whose answer was lost may have stored the session: its "already" is this run's.
+    const bool maybe_stored_by_us = offer_unanswered_;
+    offer_unanswered_ = true;
     const auto r = client_.request("POST", base + "/sessions", o_.token, offer_to_json(offer),
                                    "application/json");
+    offer_unanswered_ = false;
     check(r, "POST " + base + "/sessions");
     if (r.status == 409) throw Refused(error_of(r));
     json a = body_of(r);
@@ -200,7 +205,7 @@ class Uploader {
       const std::int64_t remote_id = a.value("session", std::int64_t{0});
       sync_.record_done(id, remote_.text(), remote_id, offer.log_bytes);
       made_progress();
-      if (a.value("already", false)) {
+      if (a.value("already", false) && !maybe_stored_by_us) {
         ++report_.already;
         log("session " + std::to_string(id) + ": the clinic has it already (its session " +
             std::to_string(remote_id) + ")");
@@ -220,6 +225,7 @@ class Uploader {
   HttpsClient client_;
   SyncReport report_;
   Clock::time_point last_progress_;
+  bool offer_unanswered_ = false;  ///< an offer of the current session got no answer
 };
 
 }  // namespace
