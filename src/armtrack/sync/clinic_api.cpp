@@ -172,7 +172,13 @@ ApiResponse ClinicSync::offer(const std::string& code, const live::ApiRequest& r
   }
   if (size_or_zero(*log) != o.log_bytes)
     return error(409, "the offered size of log " + o.sha256 + " is not the stored log's");
-  if (!cfg_.store->find_patient(code)) cfg_.store->add_patient(o.patient);
+  if (!cfg_.store->find_patient(code)) {
+    try {
+      cfg_.store->add_patient(o.patient);
+    } catch (const UsageError& e) {  // e.g. arm lengths out of range: the offer is wrong
+      return error(400, std::string("offer: ") + e.what());
+    }
+  }
   store::SessionRecord s = o.session;
   s.raw_log = *log;
   const std::int64_t id =
