@@ -232,6 +232,44 @@ TYPED_TEST(SyncTest, OfflineKeepsTheQueue) {
   EXPECT_EQ(sync::sync_sessions(*this->home_, this->options(this->clinic_->port())).stored, 1);
 }
 
+// The queue's table on either backend (a home store may be PostgreSQL too): the upsert of each
+// state change, unsent() and its failed sessions.
+TYPED_TEST(SyncTest, QueueStateOnThisBackend) {
+  store::SessionStore db(this->backend_->location());
+  testing::write_raw_log(this->dir_ / "q.atlog", 1);
+  const auto a = testing::add_finished_session(db, "P-1", this->dir_ / "q.atlog", 1, 1);
+  const auto b = testing::add_finished_session(db, "P-1", this->dir_ / "q.atlog", 1, 2);
+  store::NewSession running;
+  running.patient = "P-1";
+  running.source = "demo";
+  running.raw_log = this->dir_ / "q.atlog";
+  db.begin_session(running);  // not finished: never queued
+  store::SyncStore q(db);
+  const std::string remote = "https://clinic:8443";
+  ASSERT_EQ(q.unsent(remote, false).size(), 2u);
+  EXPECT_EQ(q.state(a, remote).status, "pending");
+  q.record_error(a, remote, "cannot connect", false);
+  q.record_progress(a, remote, 1000);
+  q.record_error(a, remote, "reset", false);
+  auto st = q.state(a, remote);
+  EXPECT_EQ(st.status, "uploading");
+  EXPECT_EQ(st.bytes_acked, 1000);
+  EXPECT_EQ(st.attempts, 2);
+  EXPECT_EQ(st.last_error, "reset");
+  q.record_done(a, remote, 77, 5000);
+  st = q.state(a, remote);
+  EXPECT_EQ(st.status, "done");
+  EXPECT_EQ(st.remote_session, 77);
+  EXPECT_EQ(st.bytes_acked, 5000);
+  EXPECT_FALSE(st.acked_at.empty());
+  q.record_error(b, remote, "refused", true);
+  EXPECT_TRUE(q.unsent(remote, false).empty());
+  ASSERT_EQ(q.unsent(remote, true).size(), 1u);
+  EXPECT_EQ(q.unsent(remote, true)[0].id, b);
+  EXPECT_EQ(q.unsent("https://other:1", false).size(), 2u) << "per clinic server";
+  EXPECT_EQ(q.states(remote).size(), 2u);
+}
+
 TEST(SyncOffer, JsonRoundTripKeepsEveryField) {
   TempDir dir;
   store::SessionStore home((dir / "h.db").string());
