@@ -136,6 +136,34 @@ CREATE TABLE prescribed_plans (
 CREATE INDEX prescribed_plans_by_patient ON prescribed_plans (patient_id, id);
 )sql";
 
+/// Clinic sync (docs/clinic.md): on a home system, per session and clinic server, how far its
+/// upload got; on a clinic server, which uploaded session each stored one is (a second upload of
+/// the same session finds it here and stores nothing). Version 3.
+const std::string kSyncTables = R"sql(
+CREATE TABLE sync_state (
+  session_id BIGINT NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  remote TEXT NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('pending', 'uploading', 'done', 'failed')),
+  bytes_acked BIGINT NOT NULL DEFAULT 0,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  last_error TEXT,
+  updated_at TEXT NOT NULL,
+  acked_at TEXT,
+  remote_session BIGINT,
+  PRIMARY KEY (session_id, remote)
+);
+CREATE TABLE received_sessions (
+  session_id BIGINT NOT NULL PRIMARY KEY REFERENCES sessions(id) ON DELETE CASCADE,
+  patient_id BIGINT NOT NULL REFERENCES patients(id),
+  origin_key TEXT NOT NULL,
+  raw_log_sha256 TEXT NOT NULL,
+  raw_log_bytes BIGINT NOT NULL,
+  received_at TEXT NOT NULL,
+  received_from TEXT NOT NULL,
+  UNIQUE (patient_id, origin_key)
+);
+)sql";
+
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
   for (auto pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
     s.replace(pos, from.size(), to);
@@ -144,7 +172,8 @@ void replace_all(std::string& s, const std::string& from, const std::string& to)
 }  // namespace
 
 const std::vector<Migration>& schema_migrations() {
-  static const std::vector<Migration> migrations{{1, kVersion1}, {2, kVersion2}};
+  static const std::vector<Migration> migrations{
+      {1, kVersion1}, {2, kVersion2}, {3, kSyncTables}};
   return migrations;
 }
 
