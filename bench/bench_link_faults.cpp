@@ -45,6 +45,11 @@ bool run(const std::string& name, const std::vector<sim::LinkFault>& faults, dou
     std::lock_guard lock(mutex);
     sent.emplace_back(f, c);
   });
+  std::vector<protocol::RawFrame> dropped;
+  dev.on_dropped([&](const protocol::RawFrame& f, const firmware::FirmwareSettings&) {
+    std::lock_guard lock(mutex);
+    dropped.push_back(f);
+  });
   dev.start();
   io::AcquisitionSettings as;
   as.port = dev.slave_path();
@@ -62,15 +67,17 @@ bool run(const std::string& name, const std::vector<sim::LinkFault>& faults, dou
   dev.stop();
   const auto st = acq.stats();
   const auto fs = dev.stats().link_faults;
-  const auto l = sim::reconcile(sent, recorded, dev.link_faults());
-  const bool adds_up = l.lost_between == st.lost_frames && l.not_sent == 0 && l.duplicates == 0;
+  const auto l = sim::reconcile(sent, recorded, dev.link_faults(), dropped);
+  const bool adds_up = l.lost_between + l.dropped_on_board + l.not_streamed == st.lost_frames &&
+                       l.not_sent == 0 && l.duplicates == 0;
   const bool intact_kept = l.intact_lost == 0;
   const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
   std::printf(
-      "%-15s sent %6llu = recorded %6llu + lost between %5llu (decoder: %5llu) + at the ends "
-      "%3llu; off the wire %llu, intact lost %llu | %s | crc %llu, resyncs %llu, reconnects %u "
-      "| %s%s\n",
-      name.c_str(), u(l.sent), u(l.recorded), u(l.lost_between), u(st.lost_frames),
+      "%-15s sent %6llu = recorded %6llu + lost between %5llu (+ %llu dropped on the board + %llu "
+      "not streamed = decoder: %5llu) + at the ends %3llu; off the wire %llu, intact lost %llu | "
+      "%s | crc %llu, resyncs %llu, reconnects %u | %s%s\n",
+      name.c_str(), u(l.sent), u(l.recorded), u(l.lost_between), u(l.dropped_on_board),
+      u(l.not_streamed), u(st.lost_frames),
       u(l.lost_at_edges), u(l.lost_off_wire), u(l.intact_lost), sim::summary(fs).c_str(),
       u(st.crc_errors), u(st.resyncs), st.reconnects,
       adds_up ? "counts add up" : "COUNTS DO NOT ADD UP",

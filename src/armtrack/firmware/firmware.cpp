@@ -141,6 +141,7 @@ void Firmware::sample_and_send() {
     if (len == 0 || hal_.uart.writable() < len) {
       ++frames_dropped_;
       overrun_pending_ = true;
+      if (observer_) observer_->on_dropped(f);
       continue;
     }
     hal_.uart.write(buf, len);

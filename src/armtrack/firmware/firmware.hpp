@@ -32,6 +32,9 @@ struct FirmwareSettings {
 class FrameObserver {
  public:
   virtual void on_frame(const protocol::RawFrame& frame, protocol::WireFormat wire) = 0;
+  /// A frame sampled but not sent: the UART's buffer had no room (the next one is flagged
+  /// overrun). The sample is lost on the board, before the link.
+  virtual void on_dropped(const protocol::RawFrame& /*frame*/) {}
 
  protected:
   ~FrameObserver() = default;

@@ -135,6 +135,7 @@ class Acquisition::Talker {
           port_.read_some(buf, std::min(left, milliseconds(50)) + milliseconds(1));
       rx_.append(reinterpret_cast<const char*>(buf), n);
       rx_bytes_ += n;
+      if (tap_ && n > 0) tap_(std::span<const std::uint8_t>(buf, n));
       if (rx_.size() > 65536) rx_.erase(0, rx_.size() - 4096);
     }
   }
@@ -154,12 +155,17 @@ class Acquisition::Talker {
     while (rx_.find('\n', pos) == std::string::npos && Clock::now() < deadline && !stop_) {
       const std::size_t n = port_.read_some(buf, milliseconds(50));
       rx_.append(reinterpret_cast<const char*>(buf), n);
+      if (tap_ && n > 0) tap_(std::span<const std::uint8_t>(buf, n));
     }
     std::string line = rx_.substr(pos, rx_.find('\n', pos) - pos);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (which == 1) throw LinkError(port_.path() + ": the board rejected '" + cmd + "': " + line);
     return line;
   }
+
+  /// Also hands every byte read to `tap` (empty: none): after a reconnect the board may still be
+  /// streaming while the link is renegotiated, and those frames are data, not answers.
+  void tap(std::function<void(std::span<const std::uint8_t>)> tap) { tap_ = std::move(tap); }
 
   std::string no_answer(const std::string& what, milliseconds timeout) const {
     if (rx_bytes_ > 0)
@@ -175,6 +181,7 @@ class Acquisition::Talker {
   std::string& rx_;
   std::uint64_t& rx_bytes_;
   const std::atomic<bool>& stop_;
+  std::function<void(std::span<const std::uint8_t>)> tap_;
 };
 
 void Acquisition::run() {
@@ -188,6 +195,10 @@ void Acquisition::run() {
       port.flush_input();
       session_->rx_bytes = 0;
       Talker talk(port, session_->rx, session_->rx_bytes, stop_requested_);
+      // After a reconnect, frames the board streams until it has answered 'stop' belong to the
+      // recording (decoded and logged as the stream before the reconnect: the same format).
+      if (ever_streamed && session_->decoder.format() == settings_.wire)
+        talk.tap([this](std::span<const std::uint8_t> bytes) { deliver(bytes, Clock::now()); });
       const bool rn41 = connect_rn41(talk);
       const protocol::DeviceConfig device = configure_board(talk);
       start_stream(talk, device);
@@ -242,6 +253,7 @@ protocol::DeviceConfig Acquisition::configure_board(Talker& talk) {
   // The board may still be streaming from an earlier session.
   const milliseconds rt = settings_.response_timeout;
   talk.command("stop", "OK stop", rt);
+  talk.tap({});  // the board has stopped streaming: what follows are answers
   protocol::DeviceConfig device = session_->device;
   if (!settings_.configure) return device;
   const std::string line =

@@ -178,7 +178,8 @@ void LinkFaultInjector::track_frames(std::span<const std::uint8_t> clean,
 
 LinkFaultLedger reconcile(
     const std::vector<std::pair<protocol::RawFrame, protocol::DeviceConfig>>& sent,
-    const std::vector<ImuSample>& recorded, const LinkFaultInjector& injector) {
+    const std::vector<ImuSample>& recorded, const LinkFaultInjector& injector,
+    const std::vector<protocol::RawFrame>& dropped) {
   LinkFaultLedger l;
   std::map<FrameKey, ImuSample> truth;
   StreamNumbering sent_streams;
@@ -224,6 +225,23 @@ LinkFaultLedger reconcile(
       ++l.lost_off_wire;
     else if (!injector.touched().count(k))
       ++l.intact_lost;
+  }
+  // Numbered like the sent frames (a stream per counter restart; the board's counter advances
+  // over a dropped frame as over a sent one).
+  StreamNumbering dropped_streams;
+  std::set<FrameKey> dropped_keys;
+  for (const protocol::RawFrame& f : dropped) {
+    const FrameKey k = dropped_streams.key(f.sensor_id, f.counter);
+    dropped_keys.insert(k);
+    const auto sp = span.find({std::get<0>(k), std::get<1>(k)});
+    if (sp != span.end() && std::get<2>(k) > sp->second.first && std::get<2>(k) < sp->second.second)
+      ++l.dropped_on_board;
+  }
+  for (const auto& [stream, sp] : span) {
+    for (std::uint32_t c = sp.first + 1; c < sp.second; ++c) {
+      const FrameKey k{stream.first, stream.second, c};
+      if (!truth.count(k) && !dropped_keys.count(k)) ++l.not_streamed;
+    }
   }
   return l;
 }

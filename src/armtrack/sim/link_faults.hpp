@@ -116,12 +116,21 @@ struct LinkFaultLedger {
   /// reconnected and discarded what came while it renegotiated).
   std::uint64_t intact_lost = 0;
   std::uint64_t duplicates = 0;  ///< a frame recorded twice (must be 0)
+  /// Sampled by the board but never sent (its UART buffer was full), between two recorded
+  /// frames: the decoder counts these as lost too (the counter advanced).
+  std::uint64_t dropped_on_board = 0;
+  /// Counter values between two recorded frames the board neither sent nor dropped: it was not
+  /// streaming (stopped while the PC renegotiated after a reconnect; its counter is its clock
+  /// and runs on). The decoder counts these as lost too.
+  std::uint64_t not_streamed = 0;
 };
 
 /// `sent` from the frame observer (with the device settings in force), `recorded` in order
-/// of arrival, `injector` with keep_frame_sets.
+/// of arrival, `injector` with keep_frame_sets; `dropped` the frames the board could not send
+/// (VirtualDevice::on_dropped).
 LinkFaultLedger reconcile(
     const std::vector<std::pair<protocol::RawFrame, protocol::DeviceConfig>>& sent,
-    const std::vector<ImuSample>& recorded, const LinkFaultInjector& injector);
+    const std::vector<ImuSample>& recorded, const LinkFaultInjector& injector,
+    const std::vector<protocol::RawFrame>& dropped = {});
 
 }  // namespace armtrack::sim

@@ -172,11 +172,15 @@ speed_t speed_of(unsigned baud) {
 
 struct CallbackObserver final : firmware::FrameObserver {
   const VirtualDevice::FrameCallback* cb = nullptr;
+  const VirtualDevice::FrameCallback* dropped = nullptr;
   const firmware::Firmware* fw = nullptr;
   std::uint32_t frames = 0;
   void on_frame(const protocol::RawFrame& f, protocol::WireFormat) override {
     ++frames;
     if (cb && *cb) (*cb)(f, fw->settings());
+  }
+  void on_dropped(const protocol::RawFrame& f) override {
+    if (dropped && *dropped) (*dropped)(f, fw->settings());
   }
 };
 
@@ -241,6 +245,7 @@ void VirtualDevice::run() {
   VirtualBoard board(source_, settings_.firmware);
   CallbackObserver observer;
   observer.cb = &on_frame_;
+  observer.dropped = &on_dropped_;
   observer.fw = &board.firmware();
   board.set_observer(&observer);
   Rn41Model rn41(settings_.rn41_connected);

@@ -108,6 +108,9 @@ class VirtualDevice {
   using FrameCallback =
       std::function<void(const protocol::RawFrame&, const firmware::FirmwareSettings&)>;
   void on_frame(FrameCallback cb) { on_frame_ = std::move(cb); }
+  /// Called on the device's thread for every frame the board sampled but could not send (its
+  /// UART buffer was full, e.g. while the radio link was down). Set before start().
+  void on_dropped(FrameCallback cb) { on_dropped_ = std::move(cb); }
   VirtualDeviceStats stats() const;
   /// The fault injector, for its frame sets; read it only after stop().
   const LinkFaultInjector& link_faults() const { return *injector_; }
@@ -118,6 +121,7 @@ class VirtualDevice {
   BoardSource& source_;
   VirtualDeviceSettings settings_;
   FrameCallback on_frame_;
+  FrameCallback on_dropped_;
   std::unique_ptr<LinkFaultInjector> injector_;
   std::string slave_path_;
   int master_fd_ = -1;
