@@ -149,6 +149,9 @@ class Uploader {
       const json a = body_of(r);
       have = a.value("bytes", std::int64_t{0});
       need_log = !a.value("complete", false);
+      // The answer to the last chunk may have been what was lost: report where the server is.
+      sync_.record_progress(id, name, have);
+      if (o_.progress) o_.progress({id, have, offer.log_bytes});
     }
     if (need_log) {
       std::ifstream in(home_.session(id).raw_log, std::ios::binary);
