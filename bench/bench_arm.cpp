@@ -2,6 +2,8 @@
 // plus the single-IMU position baselines, and a throughput benchmark of ArmTracker::update.
 //
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
+//   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
+//                                              per block after the calibration became confident)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -10,6 +12,7 @@
 // stage) and the CS109AV cable model. Scores are RMS errors over each exercise block.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +24,7 @@
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/arm/forearm_tracker.hpp"
+#include "armtrack/arm/free_motion_elbow.hpp"
 #include "armtrack/arm/strapdown.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/units.hpp"
@@ -49,6 +53,7 @@ bool g_acc_drift_off = false;   // --off acc_drift: accelerometer bias instabili
 bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: that part of the
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_cross_axis_off = false;
+bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -65,7 +70,7 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     o.profile.acc.bias_instability.setZero();
     o.profile.acc.rate_random_walk.setZero();
   }
-  sim::ArmSessionParams p;
+  sim::ArmSessionParams p = g_free_motion ? sim::free_motion_session_params() : sim::ArmSessionParams{};
   p.blocks = blocks;
   auto sc = sim::make_arm_session_scenario(p, o);
   SessionData d;
@@ -357,6 +362,139 @@ std::vector<BlockScore> score(const SessionData& d, bool verbose, bool trace = f
   return out;
 }
 
+/// Free-motion sessions: per block, the hook-tip and elbow RMS over the samples after the
+/// calibration became confident. The body heading of a free-motion start is arbitrary (no
+/// reference defines it), so one rotation about the vertical per session, fitted over all those
+/// samples (elbow and hook), maps it onto the simulator's; any drift after it counts.
+struct FreeMotionScore {
+  double t_calib = 0;
+  std::vector<double> hook, elbow, flexion_deg;  // per block (NaN: not scored)
+  double mounting_deg[2] = {0, 0};               // calibrated mounting vs truth, deg
+};
+
+bool g_verbose_fm = false;
+FreeMotionScore score_free_motion(const SessionData& d) {
+  FreeMotionScore out;
+  arm::ArmTracker tracker(d.config, g_params);
+  const std::size_t n = d.ua.size();
+  std::vector<arm::ArmPose> poses(n);
+  for (std::size_t k = 0; k < n; ++k) poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
+  if (!tracker.calibration().done) {
+    out.t_calib = kNaN;
+    return out;
+  }
+  out.t_calib = tracker.calibration().t_end;
+  double sxy = 0, sxx = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = d.session->sample_time(k);
+    if (t < out.t_calib) continue;
+    const sim::ArmTruth tr = d.session->truth(t);
+    for (const auto& [e, g] : {std::pair{poses[k].elbow, tr.elbow}, {poses[k].hook, tr.hook}}) {
+      sxy += e.x() * g.y() - e.y() * g.x();
+      sxx += e.x() * g.x() + e.y() * g.y();
+    }
+  }
+  const Quat yaw = quat_about_z(std::atan2(sxy, sxx));
+  for (int seg = 0; seg < 2; ++seg) {
+    const Eigen::Matrix3d cal = seg == 0 ? tracker.calibration().upper_arm_mounting
+                                         : tracker.calibration().forearm_mounting;
+    out.mounting_deg[seg] = units::rad_to_deg(
+        rotation_angle(Quat(cal) * Quat(d.session->true_mounting(seg)).conjugate()));
+    if (g_verbose_fm) {
+      // Segment-frame rotation vector calibrated vs true (x: about the flexion axis), and the
+      // two-segment filter's at the end, deg.
+      const Vec3 rc = units::rad_to_deg(1.0) *
+                      rotvec_from_quat(Quat(cal) * Quat(d.session->true_mounting(seg)).conjugate());
+      const Vec3 rf = units::rad_to_deg(1.0) *
+                      rotvec_from_quat(Quat(tracker.mounting(seg)) *
+                                       Quat(d.session->true_mounting(seg)).conjugate());
+      if (seg == 0 && tracker.free_motion_elbow()) {
+        const auto* c = tracker.free_motion_elbow();
+        const Vec3 re = c->elbow_position();
+        const Vec3 j1 = c->axes().j1;
+        std::printf("  elbow from the upper arm sensor %.3f m across the axis (length %.3f m), "
+                    "axis σ %.3f heading σ %.3f long σ %.3f cost %.3f\n",
+                    (re - re.dot(j1) * j1).norm(), d.config.upper_arm.length_m,
+                    c->axes().axis_sigma, c->axes().heading_sigma, c->long_axis_sigma(),
+                    c->axes().cost);
+      }
+      std::printf("  mounting %d error: calibrated %.2f %.2f %.2f°, at the end %.2f %.2f %.2f°\n",
+                  seg, rc.x(), rc.y(), rc.z(), rf.x(), rf.y(), rf.z());
+    }
+  }
+  for (const sim::ArmBlock& b : d.session->blocks()) {
+    if (!b.exercise) continue;
+    double h = 0, e = 0, f = 0, c = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = d.session->sample_time(k);
+      if (t < b.t0 || t >= b.t1 || t < out.t_calib) continue;
+      const sim::ArmTruth tr = d.session->truth(t);
+      h += (yaw * poses[k].hook - tr.hook).squaredNorm();
+      e += (yaw * poses[k].elbow - tr.elbow).squaredNorm();
+      f += std::pow(units::rad_to_deg(poses[k].joints.elbow_flexion -
+                                      tr.joints.q[sim::ArmJoints::kFlexion]),
+                    2);
+      c += 1;
+    }
+    out.hook.push_back(c > 0 ? std::sqrt(h / c) : kNaN);
+    out.elbow.push_back(c > 0 ? std::sqrt(e / c) : kNaN);
+    out.flexion_deg.push_back(c > 0 ? std::sqrt(f / c) : kNaN);
+  }
+  return out;
+}
+
+int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors, bool verbose) {
+  std::vector<double> hooks, t_calib;
+  double worst = 0, elbow = 0, flex = 0, mount[2] = {0, 0};
+  int failed = 0;
+  g_verbose_fm = verbose;
+  std::printf("seed  t_calib  mounting ua/fa   hook tip per 60-s block (cm, after calibration)\n");
+  for (int i = 0; i < seeds; ++i) {
+    const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+    const FreeMotionScore s = score_free_motion(generate(seed, blocks, errors));
+    if (!std::isfinite(s.t_calib)) {
+      std::printf("%4llu  never confident\n", static_cast<unsigned long long>(seed));
+      ++failed;
+      continue;
+    }
+    std::printf("%4llu  %6.1f s  %5.1f° / %5.1f° ", static_cast<unsigned long long>(seed),
+                s.t_calib, s.mounting_deg[0], s.mounting_deg[1]);
+    for (std::size_t b = 0; b < s.hook.size(); ++b) {
+      std::printf("  %5.2f", 100 * s.hook[b]);
+      if (verbose) std::printf(" (elbow %4.2f, flex %4.1f°)", 100 * s.elbow[b], s.flexion_deg[b]);
+      if (!std::isfinite(s.hook[b])) continue;
+      hooks.push_back(s.hook[b]);
+      worst = std::max(worst, s.hook[b]);
+      elbow += s.elbow[b];
+      flex += s.flexion_deg[b];
+    }
+    std::printf("\n");
+    t_calib.push_back(s.t_calib);
+    for (int g = 0; g < 2; ++g) mount[g] += s.mounting_deg[g];
+  }
+  if (hooks.empty()) return 1;
+  double mean = 0;
+  for (double h : hooks) mean += h / static_cast<double>(hooks.size());
+  std::sort(t_calib.begin(), t_calib.end());
+  double tmean = 0;
+  for (double t : t_calib) tmean += t / static_cast<double>(t_calib.size());
+  const double nb = static_cast<double>(hooks.size()), ns = static_cast<double>(t_calib.size());
+  std::printf("\n%d free-motion sessions x %d blocks of 60 s (%s); %zu blocks scored, %d "
+              "never confident\n",
+              seeds, blocks, errors ? "ADIS16350 thesis error model" : "error-free", hooks.size(),
+              failed);
+  std::printf("| hook tip (mean of block RMS) | %.2f cm | worst block %.2f cm | target ≤ 1 cm |\n",
+              100 * mean, 100 * worst);
+  std::printf("| elbow (mean of block RMS) | %.2f cm | elbow flexion %.2f° |\n", 100 * elbow / nb,
+              flex / nb);
+  std::printf("| time to confident calibration | mean %.1f s | median %.1f s | max %.1f s |\n",
+              tmean, t_calib[t_calib.size() / 2], t_calib.back());
+  std::printf("| calibrated mounting error | upper arm %.2f° | forearm %.2f° (about its long axis: "
+              "the nominal's) |\n",
+              mount[0] / ns, mount[1] / ns);
+  return 0;
+}
+
 int accuracy(int argc, char** argv) {
   int seeds = 10, blocks = 4;
   std::uint64_t first = 1;
@@ -377,6 +515,8 @@ int accuracy(int argc, char** argv) {
       trace = true;
     else if (a == "--split")
       g_split = true;
+    else if (a == "--free-motion")
+      g_free_motion = true;
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
       ++i;
     else if (a == "--set" && i + 1 < argc && set_param(argv[i + 1]))
@@ -384,10 +524,11 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value]\n");
+                   "[--verbose] [--trace] [--set param=value] [--free-motion]\n");
       return 2;
     }
   }
+  if (g_free_motion) return free_motion_accuracy(seeds, first, blocks, errors, verbose);
   std::vector<BlockScore> all;
   for (int i = 0; i < seeds; ++i) {
     const std::uint64_t seed = first + static_cast<std::uint64_t>(i);

@@ -128,6 +128,12 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
   if (!ArmConfig::known_protocol(c.start))
     fail(source, "start: unknown protocol '" + c.start +
                      "' (known: npose-elbow-shoulder, free-motion, table-top)");
+  if (j.contains("elbow")) {
+    if (!j["elbow"].is_string()) fail(source, "elbow: expected a joint name");
+    c.elbow = j["elbow"].get<std::string>();
+    if (c.elbow != "hinge" && c.elbow != "flexion-pronation")
+      fail(source, "elbow: unknown joint '" + c.elbow + "' (known: hinge, flexion-pronation)");
+  }
   const bool table_top = c.start == "table-top";
   if (j.contains("elbow_pivot_m")) {
     c.elbow_pivot_m = vec3(j["elbow_pivot_m"], source, "elbow_pivot_m");
@@ -204,6 +210,7 @@ std::string arm_config_json(const ArmConfig& c) {
   if (c.upper_arm_imu) j["sensors"]["upper_arm"] = sen(c.upper_arm_sensor);
   j["hook"] = {{"hook_per_cable", c.hook_per_cable}};
   j["start"] = c.start;
+  if (c.start == "free-motion") j["elbow"] = c.elbow;
   if (c.elbow_pivot_m) j["elbow_pivot_m"] = arr(*c.elbow_pivot_m);
   return j.dump(2) + "\n";
 }

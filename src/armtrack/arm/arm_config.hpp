@@ -41,6 +41,11 @@ struct ArmConfig {
   SensorConfig forearm_sensor;
   double hook_per_cable = 2.22;  ///< hook-tip travel per cable travel (r_hook / r_cable, §4.1)
   std::string start = "npose-elbow-shoulder";
+  /// The joint the `free-motion` start assumes between the two sensors: "hinge" (one axis; the
+  /// sensors' segments otherwise free, e.g. the RING chain) or "flexion-pronation" (an
+  /// anatomical elbow on a fixed shoulder: flexion fixed in the upper arm, pronation along the
+  /// forearm; the two-segment filter tracks once calibrated). Key "elbow"; free-motion only.
+  std::string elbow = "hinge";
   /// Table-top mode: the elbow centre resting on the armrest / table, body frame, m (optional key
   /// "elbow_pivot_m"; unset: default_elbow_pivot(upper_arm.length_m)).
   std::optional<Vec3> elbow_pivot_m;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <deque>
 
+#include "armtrack/arm/free_motion_elbow.hpp"
+
 #include "armtrack/arm/hook_opening.hpp"
 #include "armtrack/arm/joint_angles.hpp"
 #include "armtrack/arm/rest_detector.hpp"
@@ -50,7 +52,10 @@ struct ArmTracker::Impl {
         // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
         hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
-    if (c.start == "free-motion") free = std::make_unique<FreeMotionTracker>(c, p.free_motion);
+    if (c.start == "free-motion" && c.elbow == "flexion-pronation")
+      elbow_free = std::make_unique<ElbowFreeMotionCalibrator>(c, p.free_motion_elbow);
+    else if (c.start == "free-motion")
+      free = std::make_unique<FreeMotionTracker>(c, p.free_motion);
     reset_pose();
   }
 
@@ -58,11 +63,10 @@ struct ArmTracker::Impl {
     pose = ArmPose{};
     pose.elbow = Vec3(0, 0, -config.upper_arm.length_m);
     pose.hook = Vec3(0, 0, -config.upper_arm.length_m - config.forearm.length_m);
-    if (free) pose.calibration = CalibrationState::kCalibrating;
+    if (free || elbow_free) pose.calibration = CalibrationState::kCalibrating;
   }
 
-  void start_tracking() {
-    const CalibrationResult& r = calibrator.result();
+  TwoSegmentEkfInit ekf_init(const CalibrationResult& r) const {
     TwoSegmentEkfInit in;
     in.mounting = {Quat(r.upper_arm_mounting), Quat(r.forearm_mounting)};
     in.gyro_bias = {r.upper_arm_gyro_bias, r.forearm_gyro_bias};
@@ -78,7 +82,12 @@ struct ArmTracker::Impl {
     in.gyro_bias_sigma = params.gyro_bias_init;
     in.acc_bias_sigma = params.acc_bias_init;
     in.gyro_scale_sigma = params.gyro_scale_init;
-    ekf.init(in);
+    return in;
+  }
+
+  void start_tracking() {
+    const CalibrationResult& r = calibrator.result();
+    ekf.init(ekf_init(r));
     for (auto& d : rest) d.reset();
     delayed.clear();
     // Replay the start protocol from the N-pose: the filter then enters tracking with the biases
@@ -88,6 +97,21 @@ struct ArmTracker::Impl {
     calibration = r;
     calibration.t_end = pose.t;
     calibration.confidence = 1.0;
+  }
+
+  /// The free-motion start of an anatomical elbow: the two-segment filter starts from the
+  /// calibrator's orientations some seconds back and replays to the present.
+  void start_tracking_elbow_free() {
+    calibration = elbow_free->result();
+    TwoSegmentEkfInit in = ekf_init(calibration);
+    in.given_orientation = true;
+    in.orientation = elbow_free->replay_orientation();
+    in.mounting_sigma = elbow_free->mounting_sigma();
+    ekf.init(in);
+    for (auto& d : rest) d.reset();
+    delayed.clear();
+    for (const TwoImuSample& x : elbow_free->replay()) step(x);
+    calibration.t_end = pose.t;
   }
 
   /// The free-motion start: no protocol, tracking once the hinge is known (free_motion_tracker).
@@ -188,11 +212,27 @@ struct ArmTracker::Impl {
     pose.hook_open_mm = hook.update(cable_mm);
     if (free) return update_free_motion(s);
 
-    if (!calibrate_or_step(
-            calibrator, s, pose, [&] { start_tracking(); },
-            [&](const TwoImuSample& x) { step(x); }))
-      return pose;
-    pose.calibration_confidence = 1.0;
+    if (elbow_free) {
+      if (pose.calibration != CalibrationState::kTracking) {
+        if (!elbow_free->update(s)) {
+          pose.at_rest = elbow_free->at_rest();
+          pose.calibration_progress = pose.calibration_confidence = elbow_free->confidence();
+          return pose;
+        }
+        start_tracking_elbow_free();
+        pose.calibration = CalibrationState::kTracking;
+        pose.calibration_progress = 1.0;
+      } else {
+        step(s);
+      }
+      pose.calibration_confidence = calibration.confidence;
+    } else {
+      if (!calibrate_or_step(
+              calibrator, s, pose, [&] { start_tracking(); },
+              [&](const TwoImuSample& x) { step(x); }))
+        return pose;
+      pose.calibration_confidence = 1.0;
+    }
     set_segments((predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized(),
                  (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized());
     return pose;
@@ -209,7 +249,8 @@ struct ArmTracker::Impl {
   HookOpening hook;
   ArmPose pose;
   CalibrationResult calibration;
-  std::unique_ptr<FreeMotionTracker> free;  // the free-motion start, else nullptr
+  std::unique_ptr<FreeMotionTracker> free;  // the free-motion start of a hinge, else nullptr
+  std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
   int free_calibrations = 0;                // free->calibrations() already copied
 };
 
@@ -237,6 +278,12 @@ Vec3 ArmTracker::gyro_bias_forearm() const {
 }
 const FreeMotionTracker* ArmTracker::free_motion() const {
   return impl_->free.get();
+}
+const ElbowFreeMotionCalibrator* ArmTracker::free_motion_elbow() const {
+  return impl_->elbow_free.get();
+}
+Eigen::Matrix3d ArmTracker::mounting(int s) const {
+  return impl_->ekf.mounting(s).toRotationMatrix();
 }
 Vec3 ArmTracker::acc_bias_upper_arm() const {
   return impl_->ekf.acc_bias(0);

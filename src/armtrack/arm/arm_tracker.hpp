@@ -6,6 +6,7 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/arm_pose.hpp"
+#include "armtrack/arm/elbow_axis_estimation.hpp"
 #include "armtrack/arm/free_motion_tracker.hpp"
 #include "armtrack/arm/two_segment_ekf.hpp"
 #include "armtrack/core/sample.hpp"
@@ -29,7 +30,9 @@ struct ArmTrackerParams {
   double rest_window_s = 0.5;           ///< rest detector window (centred on the sample), s
   double still_npose_min_s = 3.0;       ///< shortest still N-pose accepted at the start, s
   double calibration_rest_s = 1.2;      ///< rest after the shoulder cycles that ends calibration, s
-  FreeMotionParams free_motion;         ///< the `free-motion` start (free_motion_tracker.hpp)
+  FreeMotionParams free_motion;         ///< the `free-motion` start of a hinge (free_motion_tracker.hpp)
+  /// The `free-motion` start of an arm with "elbow": "flexion-pronation" (free_motion_elbow.hpp).
+  ElbowFreeMotionParams free_motion_elbow;
 };
 
 /// What the start protocol measured.
@@ -42,6 +45,8 @@ struct CalibrationResult {
   double t_end = 0.0;  ///< device time the calibration completed, s
   double confidence = 0.0;  ///< 1 for the scripted protocol; free motion: at t_end, 0..1
 };
+
+class ElbowFreeMotionCalibrator;
 
 class ArmTracker {
  public:
@@ -67,8 +72,14 @@ class ArmTracker {
   /// Current gyro scale-factor error estimates per sensor axis (measured = (1 + s)·true + bias).
   Vec3 gyro_scale_upper_arm() const;
   Vec3 gyro_scale_forearm() const;
-  /// The free-motion start's state (nullptr with a scripted start).
+  /// The free-motion start's state (nullptr with a scripted start or "elbow": "flexion-pronation").
   const FreeMotionTracker* free_motion() const;
+  /// The free-motion start of an anatomical elbow (nullptr unless arm.json says "free-motion"
+  /// with "elbow": "flexion-pronation").
+  const ElbowFreeMotionCalibrator* free_motion_elbow() const;
+  /// The two-segment filter's current mounting of segment `s` (0 upper arm, 1 forearm),
+  /// v_seg = R · v_sensor.
+  Eigen::Matrix3d mounting(int s) const;
   /// Starts over (new session: waits for the still N-pose again).
   void reset();
 

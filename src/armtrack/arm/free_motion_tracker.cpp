@@ -25,19 +25,21 @@ double ratio_conf(double limit, double value) {
 Eigen::Matrix3d mounting_with_hinge(const Vec3& hinge, const Eigen::Matrix3d& nominal) {
   const Vec3 x = hinge.normalized();
   Vec3 z = nominal.row(2).transpose();
-  z -= z.dot(x) * x;
-  if (z.norm() < 0.2) {
-    z = nominal.row(1).transpose().cross(x);
-  }
-  z.normalize();
+  if ((z - z.dot(x) * x).norm() < 0.2) z = nominal.row(1).transpose().cross(x);
+  return mounting_with_x(x, z);
+}
+
+}  // namespace
+
+Eigen::Matrix3d mounting_with_x(const Vec3& x_axis, const Vec3& z_hint) {
+  const Vec3 x = x_axis.normalized();
+  const Vec3 z = (z_hint - z_hint.dot(x) * x).normalized();
   Eigen::Matrix3d r;
   r.row(0) = x.transpose();
   r.row(1) = z.cross(x).transpose();
   r.row(2) = z.transpose();
   return r;
 }
-
-}  // namespace
 
 FreeMotionTracker::FreeMotionTracker(const ArmConfig& config, const FreeMotionParams& params)
     : config_(config), p_(params) {

@@ -56,6 +56,10 @@ struct FreeMotionParams {
   double axis_gravity_sigma = 0.05;  ///< −
 };
 
+/// Mounting (rows x, y, z of v_seg = R·v_sensor) with x exactly along `x_axis` (a measured
+/// axis) and z along `z_hint` made orthogonal to it.
+Eigen::Matrix3d mounting_with_x(const Vec3& x_axis, const Vec3& z_hint);
+
 /// What the free-motion start found (filled once tracking starts).
 struct FreeMotionCalibration {
   bool done = false;

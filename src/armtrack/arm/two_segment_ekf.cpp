@@ -42,7 +42,8 @@ void TwoSegmentEkf::init(const TwoSegmentEkfInit& in) {
   P_.setZero();
   for (int s = 0; s < 2; ++s) {
     m_[s] = in.mounting[s].normalized();
-    C_[s] = m_[s];  // N-pose: segment = body, so sensor → body = sensor → segment
+    // N-pose: segment = body, so sensor → body = sensor → segment.
+    C_[s] = in.given_orientation ? in.orientation[s].normalized() : m_[s];
     bg_[s] = in.gyro_bias[s];
     ba_[s].setZero();
     sg_[s].setZero();
@@ -54,8 +55,12 @@ void TwoSegmentEkf::init(const TwoSegmentEkfInit& in) {
     // Orientation and mounting errors start as the same rotation (body = segment frame now).
     P_.block<3, 3>(th, th) = var.asDiagonal();
     P_.block<3, 3>(mo, mo) = var.asDiagonal();
-    P_.block<3, 3>(th, mo) = var.asDiagonal();
-    P_.block<3, 3>(mo, th) = var.asDiagonal();
+    if (in.given_orientation) {
+      P_.block<3, 3>(mo, mo).diagonal() = in.mounting_sigma[s].cwiseProduct(in.mounting_sigma[s]);
+    } else {
+      P_.block<3, 3>(th, mo) = var.asDiagonal();
+      P_.block<3, 3>(mo, th) = var.asDiagonal();
+    }
     P_.block<3, 3>(kBg + 3 * s, kBg + 3 * s)
         .diagonal()
         .setConstant(in.gyro_bias_sigma * in.gyro_bias_sigma);

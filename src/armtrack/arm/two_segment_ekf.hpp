@@ -41,6 +41,12 @@ struct TwoSegmentEkfInit {
   double gyro_bias_sigma = 0.003;  ///< rad/s
   double acc_bias_sigma = 0.5;     ///< m/s²
   double gyro_scale_sigma = 0.01;  ///< gyro scale-factor error per axis, − (1 %)
+  /// Start from these sensor → body orientations instead of the N-pose (free-motion start):
+  /// orientation errors σ tilt_sigma (x, y) and heading_sigma (z), mounting errors σ
+  /// mounting_sigma about the segment's x, y, z, uncorrelated.
+  bool given_orientation = false;
+  std::array<Quat, 2> orientation{Quat::Identity(), Quat::Identity()};
+  std::array<Vec3, 2> mounting_sigma{Vec3::Constant(0.05), Vec3::Constant(0.05)};  ///< rad
 };
 
 class TwoSegmentEkf {
@@ -52,7 +58,7 @@ class TwoSegmentEkf {
   static constexpr int kForearm = 1;
 
   explicit TwoSegmentEkf(const TwoSegmentEkfParams& params);
-  /// Starts in the N-pose: sensor → body = mounting.
+  /// Starts in the N-pose (sensor → body = mounting), or at init.orientation if given.
   void init(const TwoSegmentEkfInit& init);
 
   /// One sample of both IMUs (gyro rad/s, specific force m/s², sensor frames, temperature

@@ -30,6 +30,8 @@ struct ArmDescription {
   /// The one-IMU board (forearm sensor only, `table-top` start protocol) with the elbow resting
   /// on `elbow_pivot_m` (body frame, m); segments[0] is then the upper arm's length only.
   bool table_top = false;
+  /// No start protocol: arm.json says `"start": "free-motion"`, `"elbow": "flexion-pronation"`.
+  bool free_motion = false;
   Vec3 elbow_pivot_m = Vec3::Zero();
 };
 

@@ -207,6 +207,68 @@ class ArmScriptBuilder {
     move(rest_pose(), uni(0.9, 1.3));
   }
 
+  /// Elbow flexion to 60–140° and back, the forearm turning a little on the way.
+  void elbow_flexion() {
+    ArmJoints f = last();
+    f.q[ArmJoints::kFlexion] = deg(60, 140);
+    f.q[ArmJoints::kPronation] = deg(-30, 30);
+    move(f, uni(0.8, 1.4));
+    hold(uni(0.1, 0.8));
+    move(rest_pose(), uni(0.8, 1.4));
+  }
+
+  /// The forearm turned once to one side and back (a door handle, a key), elbow bent.
+  void forearm_rotation() {
+    ArmJoints r = last();
+    r.q[ArmJoints::kFlexion] = deg(60, 100);
+    r.q[ArmJoints::kElevation] = deg(5, 35);
+    move(r, uni(0.8, 1.2));
+    r.q[ArmJoints::kPronation] = (uni(0, 1) < 0.5 ? -1 : 1) * deg(40, 80);
+    move(r, uni(0.6, 1.0));
+    hold(uni(0.1, 0.5));
+    move(rest_pose(), uni(0.9, 1.3));
+  }
+
+  /// One movement: 0 cup reach, 1 hand to mouth, 2 lateral reach, 3 pronation/supination,
+  /// 4 elbow flexion, 5 forearm rotation.
+  void movement(int type) {
+    switch (type) {
+      case 0:
+        reach_cup();
+        break;
+      case 1:
+        hand_to_mouth();
+        break;
+      case 2:
+        lateral_reach();
+        break;
+      case 3:
+        pronation_supination();
+        break;
+      case 4:
+        elbow_flexion();
+        break;
+      default:
+        forearm_rotation();
+        break;
+    }
+  }
+
+  /// Ordinary movement in random order (reaches, hand to mouth, elbow flexion, forearm rotation)
+  /// with rests of 1–3.5 s: the free-motion session's blocks.
+  void everyday_block() {
+    const double t_end = now() + s_.params_.block_s;
+    block_begin("everyday", true);
+    while (now() < t_end - 9.0) {
+      hold(uni(1.0, 3.5));
+      // Elbow flexion twice as often as the others.
+      static const int kinds[] = {0, 1, 2, 4, 4, 5};
+      movement(kinds[std::uniform_int_distribution<int>(0, 5)(rng_)]);
+    }
+    hold(std::max(0.5, t_end - now()));
+    block_end();
+  }
+
   void exercise_block(int type) {
     static const char* names[] = {"reach-cup", "hand-to-mouth", "lateral-reach",
                                   "pronation-supination"};
@@ -215,20 +277,7 @@ class ArmScriptBuilder {
     move(rest_pose(), 1.0);
     while (now() < t_end - 12.0) {
       hold(uni(2.0, 3.5));  // rest between movements
-      switch (type) {
-        case 0:
-          reach_cup();
-          break;
-        case 1:
-          hand_to_mouth();
-          break;
-        case 2:
-          lateral_reach();
-          break;
-        default:
-          pronation_supination();
-          break;
-      }
+      movement(type);
     }
     hold(std::max(0.5, t_end - now()));
     block_end();
@@ -257,6 +306,15 @@ ArmSession::ArmSession(const ArmSessionParams& params) : params_(params) {
   sensor_pos_[kForearm] =
       Vec3(b.uni(0.03, 0.05), b.uni(-0.015, 0.015), -length_[kForearm] * b.uni(0.3, 0.55));
   for (double& p : sway_phase_) p = b.uni(0, 2 * units::kPi);
+  if (params.start == ArmStart::kFreeMotion) {
+    // Sitting relaxed, then moving about from the first seconds.
+    keys_.front().j = b.rest_pose();
+    b.hold(b.uni(0.5, 2.0));
+    for (int i = 0; i < params.blocks; ++i) b.everyday_block();
+    b.hold(1.0);
+    duration_ = keys_.back().t;
+    return;
+  }
   if (params.start == ArmStart::kTableTop) {
     b.table_top_protocol();
   } else {
@@ -428,6 +486,7 @@ ArmDescription ArmSession::description() const {
     d.segments[s].sensor_position_m = rounded(sensor_pos_[s]);
   }
   d.hook_per_cable = params_.hook_per_cable;
+  d.free_motion = params_.start == ArmStart::kFreeMotion;
   if (params_.start == ArmStart::kTableTop) {
     d.table_top = true;
     d.elbow_pivot_m = truth(0.0).elbow;
@@ -530,9 +589,11 @@ ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
   params.seed = options.seed;
   params.rate_hz = options.profile.sample_rate_hz;
   if (options.seconds > 0) {
-    // The start protocol takes about 30 s; the rest is filled with 60 s exercise blocks.
+    // The start protocol takes about 30 s (none on a free-motion session); the rest is filled
+    // with 60 s blocks.
+    const double protocol_s = params.start == ArmStart::kFreeMotion ? 0.0 : 30.0;
     params.blocks =
-        std::max(0, static_cast<int>(std::ceil((options.seconds - 30.0) / params.block_s)));
+        std::max(0, static_cast<int>(std::ceil((options.seconds - protocol_s) / params.block_s)));
   }
   auto session = std::make_shared<const ArmSession>(params);
   ArmSessionScenario out;
@@ -566,6 +627,13 @@ MotionScenarioSetup arm_session_setup(std::shared_ptr<const ArmSession> session,
   return setup;
 }
 
+ArmSessionParams free_motion_session_params() {
+  ArmSessionParams p;
+  p.start = ArmStart::kFreeMotion;
+  p.torso_sway_m = 0.015;  // postural sway of a seated or standing person, 1–2 cm
+  return p;
+}
+
 void register_arm_session_scenarios() {
   register_scenario(
       {"rehab-session",
@@ -573,6 +641,14 @@ void register_arm_session_scenarios() {
        "then 60 s blocks of cup reach, hand to mouth, lateral reach, pronation/supination",
        30.0 + 4 * 60.0, [](const ScenarioOptions& o) {
          return make_arm_session_scenario(ArmSessionParams{}, o).scenario;
+       }});
+  register_scenario(
+      {"rehab-free-motion",
+       "two-segment arm as rehab-session, no start protocol (arm.json start free-motion, elbow "
+       "flexion-pronation): 60 s blocks of everyday movement (reaches, hand to mouth, elbow "
+       "flexion, forearm rotation, rests), torso sway 1.5 cm",
+       4 * 60.0, [](const ScenarioOptions& o) {
+         return make_arm_session_scenario(free_motion_session_params(), o).scenario;
        }});
 }
 

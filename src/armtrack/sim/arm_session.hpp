@@ -29,6 +29,7 @@ struct ArmJoints {
 enum class ArmStart : std::uint8_t {
   kNposeElbowShoulder,  ///< N-pose, elbow cycles, shoulder cycles, rest (two IMUs)
   kTableTop,            ///< forearm on the table pointing forward, forearm lifts, rest (one IMU)
+  kFreeMotion,          ///< no protocol: everyday movement from the first second (two IMUs)
 };
 
 /// The table-top posture: the upper arm flexed this much forward from hanging (plane 0, no
@@ -153,6 +154,8 @@ struct ArmSessionScenario {
 };
 ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
                                              const ScenarioOptions& options);
+/// The `rehab-free-motion` scenario's session: no start protocol, everyday blocks, torso sway.
+ArmSessionParams free_motion_session_params();
 /// The MotionScenario setup of an existing session (built with params.seed = options.seed and
 /// params.rate_hz = options.profile.sample_rate_hz), as make_arm_session_scenario makes it: for a
 /// caller that adds to it (arm.json keys, extra files) before `MotionScenario(setup, options)`.

@@ -29,6 +29,10 @@ inline arm::ArmConfig arm_config_of(const sim::ArmDescription& d) {
     c.start = "table-top";
     c.elbow_pivot_m = d.elbow_pivot_m;
   }
+  if (d.free_motion) {
+    c.start = "free-motion";
+    c.elbow = "flexion-pronation";
+  }
   return c;
 }
 
