@@ -452,6 +452,18 @@ async function pollLive() {
 }
 function startLive() {
   clearInterval(state.liveTimer);
+  // The clinic server has no live session at all: say so instead of an empty panel.
+  const none = state.me && state.me.no_live_session;
+  $('live-none').hidden = !none;
+  $('live-body').hidden = !!none;
+  $('instruction-form').hidden = !!none;
+  if (none) {
+    $('live').hidden = false;
+    $('live-state').textContent = 'none';
+    $('live-state').className = 'chip';
+    $('live-none').textContent = `${none[0].toUpperCase()}${none.slice(1)}: the therapist follows a patient live on the patient's own server (its dashboard) or through the clinic's MQTT broker.`;
+    return;
+  }
   const live = !!state.livePatient && state.patient === state.livePatient;
   $('live').hidden = !live;
   if (!live) return;

@@ -90,7 +90,8 @@ TEST_F(ClinicApiTest, OnlyCliniciansAndOnlyItsOwnPaths) {
   EXPECT_NE(r.body.find("for therapists"), std::string::npos) << r.body;
   EXPECT_EQ(call("GET", "/api/clinic/patients", "", {Role::admin, "adm", ""}).status, 200);
   EXPECT_EQ(call("GET", "/api/clinic/nothing").status, 404);
-  EXPECT_EQ(get_json("/api/clinic/me"), json({{"label", "dr-k"}, {"role", "therapist"}}));
+  EXPECT_EQ(get_json("/api/clinic/me"),
+            json({{"label", "dr-k"}, {"role", "therapist"}, {"no_live_session", ""}}));
   EXPECT_EQ(call("GET", "/api/clinic/patients/P9/progress").status, 404);
   EXPECT_EQ(call("GET", "/api/clinic/patients/bad%20code/progress").status, 400);
   EXPECT_EQ(call("POST", "/api/clinic/patients", "{}").status, 405);
@@ -202,6 +203,24 @@ TEST_F(ClinicApiTest, LiveStatusAndInstruction) {
   EXPECT_EQ(live["running"], false);
   EXPECT_EQ(call("POST", "/api/clinic/live/instruction", R"({"text":"hello"})").status, 409);
   EXPECT_EQ(sent_.size(), 1u);
+}
+
+// The clinic server mounts the API without a live session: the dashboard is told so plainly.
+TEST_F(ClinicApiTest, ClinicServerSaysItHasNoLiveSession) {
+  ClinicApi api;
+  api.store = store_;
+  api.no_live_session = "no live session on the clinic server";
+  route_ = clinic_api_route(std::move(api));
+  EXPECT_EQ(get_json("/api/clinic/me")["no_live_session"], "no live session on the clinic server");
+  const json live = get_json("/api/clinic/live");
+  EXPECT_EQ(live["running"], false);
+  EXPECT_TRUE(live["patient"].is_null());
+  EXPECT_EQ(live["note"], "no live session on the clinic server");
+  const ApiResponse r = call("POST", "/api/clinic/live/instruction", R"({"text":"hello"})");
+  EXPECT_EQ(r.status, 409);
+  EXPECT_NE(r.body.find("no live session on the clinic server"), std::string::npos) << r.body;
+  EXPECT_EQ(get_json("/api/clinic/patients")["live_patient"], "");
+  EXPECT_TRUE(audit().empty() || audit()[0].action == "list patients");
 }
 
 TEST(StoreAuthenticator, LooksUpHashesCachesAndForgetsRevokedTokens) {

@@ -1,10 +1,24 @@
 #include "armtrack/app/clinic_wiring.hpp"
 
-#include "armtrack/live/clinic_api.hpp"
+#include "armtrack/live/replay_api.hpp"
 #include "armtrack/live/store_authenticator.hpp"
 #include "armtrack/train/plan.hpp"
 
 namespace armtrack::app {
+
+TherapistSide mount_therapist_side(live::ServerConfig& server, std::vector<live::ApiRoute>& routes,
+                                   const std::string& db, live::ClinicApi api) {
+  TherapistSide side;
+  side.store = std::make_shared<store::SharedStore>(db);
+  side.replays = std::make_shared<offline::SessionReplayCache>(db);
+  server.authenticate = [auth = std::make_shared<live::StoreAuthenticator>(side.store)](
+                            std::string_view token) { return (*auth)(token); };
+  server.path_roles.push_back({"/dashboard", live::Role::therapist});
+  api.store = side.store;
+  routes.push_back(live::clinic_api_route(std::move(api)));
+  routes.push_back(live::replay_route(side.replays->source()));
+  return side;
+}
 
 std::string ClinicWiring::plan_note() const {
   if (!plan) return "";
@@ -15,16 +29,10 @@ std::string ClinicWiring::plan_note() const {
 ClinicWiring wire_clinic(live::LiveSessionSettings& settings, const std::string& db,
                          const std::string& patient, bool plan_given, StoreRecorder& recorder) {
   ClinicWiring w;
-  w.store = std::make_shared<store::SharedStore>(db);
   w.training = std::make_shared<std::atomic<live::LiveTraining*>>(nullptr);
-  live::ServerConfig& server = settings.server;
-  server.token_principal = {live::Role::patient, "session", patient};
-  server.authenticate = [auth = std::make_shared<live::StoreAuthenticator>(w.store)](
-                            std::string_view token) { return (*auth)(token); };
-  server.path_roles.push_back({"/dashboard", live::Role::therapist});
+  settings.server.token_principal = {live::Role::patient, "session", patient};
 
   live::ClinicApi api;
-  api.store = w.store;
   api.live_patient = patient;
   api.live_status = [t = w.training]() -> std::optional<nlohmann::json> {
     live::LiveTraining* training = t->load();
@@ -37,10 +45,10 @@ ClinicWiring wire_clinic(live::LiveSessionSettings& settings, const std::string&
     training->instruct(text, from);
     return true;
   };
-  settings.api_routes.push_back(live::clinic_api_route(std::move(api)));
+  w.side = mount_therapist_side(settings.server, settings.api_routes, db, std::move(api));
 
   if (!plan_given) {
-    w.plan = w.store->with([&](store::SessionStore& s) { return s.pending_plan(patient); });
+    w.plan = w.side.store->with([&](store::SessionStore& s) { return s.pending_plan(patient); });
     if (w.plan) {
       settings.plan =
           train::parse_plan(w.plan->plan_json, "prescribed plan " + std::to_string(w.plan->id));

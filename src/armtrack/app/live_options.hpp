@@ -18,6 +18,7 @@
 #include "armtrack/app/clinic_wiring.hpp"
 #include "armtrack/app/command.hpp"
 #include "armtrack/app/retention_options.hpp"
+#include "armtrack/app/server_options.hpp"
 #include "armtrack/app/store_options.hpp"
 #include "armtrack/app/store_recorder.hpp"
 #include "armtrack/app/sync_options.hpp"
@@ -27,8 +28,6 @@
 #include "armtrack/live/board_link.hpp"
 #include "armtrack/live/live_session.hpp"
 #include "armtrack/live/security.hpp"
-#include "armtrack/live/web_paths.hpp"
-#include "armtrack/offline/session_replay.hpp"
 #include "armtrack/train/plan.hpp"
 
 namespace armtrack::app {
@@ -44,6 +43,7 @@ struct LiveOptions {
   int http_port = 8080;
   std::string token;
   std::string web;
+  bool insecure_http = false;  // --insecure-http: plain HTTP/MQTT off the machine (closed lab)
   std::string record_dir;
   // Home systems record every session: by default the oldest go once the folder passes 10 GB.
   io::RetentionPolicy retention{0.0, 10000.0};
@@ -89,8 +89,8 @@ inline std::pair<std::string, std::uint16_t> parse_host_port(const std::string& 
 inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& o) {
   auto& s = o->session;
   sub.add_option("--listen", o->listen,
-                 "Address to bind; anything but 127.0.0.1 exposes the viewer to the network "
-                 "(the access token is always required)")
+                 "Address to bind; anything but loopback exposes the viewer to the network "
+                 "and needs --tls-cert/--tls-key (the access token is always required)")
       ->capture_default_str();
   sub.add_option("--http-port", o->http_port, "HTTP/WebSocket port (0 = any free port)")
       ->capture_default_str();
@@ -113,9 +113,8 @@ inline void add_live_options(CLI::App& sub, const std::shared_ptr<LiveOptions>& 
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
   sub.add_option("--tls-cert", s.server.tls_cert, "PEM certificate chain: serve HTTPS/WSS only");
   sub.add_option("--tls-key", s.server.tls_key, "PEM private key of --tls-cert");
-  sub.add_option("--web", o->web,
-                 "Folder of the viewer (default: the installed share/armtrack/web; for a "
-                 "build-tree binary the source tree's web/)");
+  add_insecure_http_option(sub, o->insecure_http);
+  add_web_option(sub, o->web);
   sub.add_option("--record-dir", o->record_dir,
                  "Folder of the session recordings (default ~/.local/share/armtrack/sessions)");
   add_retention_options(sub, o->retention);
@@ -157,18 +156,8 @@ inline void finish_live_options(LiveOptions& o) {
     throw UsageError("--token must have at least 16 characters");
   }
   s.server.token = o.token.empty() ? live::random_token(16) : o.token;
-  s.server.web_root = o.web.empty() ? live::default_web_root() : std::filesystem::path(o.web);
-  s.server.node_modules = live::default_node_modules();
-  if (!o.web.empty() && !std::filesystem::exists(s.server.node_modules)) {
-    s.server.node_modules = std::filesystem::path(o.web) / ".." / "node_modules";
-  }
-  if (!std::filesystem::exists(s.server.web_root / "index.html")) {
-    throw InputError(s.server.web_root.string() + ": no index.html (the viewer); use --web DIR");
-  }
-  if (!std::filesystem::exists(s.server.node_modules / "three")) {
-    throw InputError(s.server.node_modules.string() +
-                     ": three.js missing (run scripts/setup, which runs npm)");
-  }
+  check_listen_tls(s.server, o.insecure_http);
+  set_web_files(s.server, o.web);
   s.server.log = [](const std::string& line) { std::cerr << "armtrack: " << line << "\n"; };
   if (!o.record_dir.empty()) s.record_dir = o.record_dir;
   if (o.no_training && !o.plan.empty())
@@ -185,6 +174,11 @@ inline void finish_live_options(LiveOptions& o) {
     osc.armtrack = o.osc_mode != "vmc";
     osc.vmc = o.osc_mode != "armtrack";
     osc.left_arm = o.left_arm;
+    if (!live::is_loopback_address(osc.host))
+      std::fprintf(stderr,
+                   "armtrack: --osc %s: OSC is plain UDP (poses only, no patient code or token), "
+                   "readable on the network it crosses\n",
+                   osc.host.c_str());
     s.osc = osc;
   }
   if (!o.mqtt.empty()) {
@@ -203,6 +197,10 @@ inline void finish_live_options(LiveOptions& o) {
     m.cert_file = o.mqtt_cert;
     m.key_file = o.mqtt_key;
     m.decimate = o.mqtt_decimate;
+    if (!live::is_loopback_address(m.host) && m.ca_file.empty() && !o.insecure_http)
+      throw UsageError("--mqtt " + m.host +
+                       " is another machine: give --mqtt-ca (TLS to the broker) or "
+                       "--insecure-http on a closed lab network");
     if (m.prefix.empty() || m.prefix.find_first_of("#+") != std::string::npos) {
       throw UsageError("--mqtt-prefix must be a non-empty topic without wildcards");
     }
@@ -224,9 +222,8 @@ using MakeBoard = std::function<std::unique_ptr<live::BoardLink>()>;
 inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard& make_board) {
   finish_live_options(o);
   // The patient's record: checked before anything starts, told about every trial as it ends.
-  // The store also answers the dashboard: its tokens, /api/clinic/, the prescribed plan.
+  // The store also answers the dashboard: its tokens, /api/clinic/, /api/replay/, the plan.
   std::unique_ptr<StoreRecorder> recorder;
-  std::unique_ptr<offline::SessionReplayCache> replays;  // GET /api/replay/ (docs/streaming.md)
   std::optional<ClinicWiring> clinic;
   if (!o.patient.empty()) {
     if (o.no_training) throw UsageError("--patient records training: drop --no-training");
@@ -234,8 +231,6 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
     recorder = std::make_unique<StoreRecorder>(db_location(o.db), o.patient, command);
     o.session.observer = recorder.get();
     o.session.server.token_principal.patient_code = o.patient;  // the session token is theirs
-    replays = std::make_unique<offline::SessionReplayCache>(db_location(o.db));
-    o.session.api_routes.push_back(live::replay_route(replays->source()));
     clinic = wire_clinic(o.session, db_location(o.db), o.patient, !o.plan.empty(), *recorder);
   } else if (!o.db.empty()) {
     throw UsageError("--db needs --patient CODE");
@@ -297,7 +292,7 @@ inline int run_live_session(LiveOptions& o, const char* command, const MakeBoard
         "armtrack %s: listening on %s — reachable from the network; give the token only "
         "to the therapist%s\n",
         command, o.listen.c_str(),
-        session.server()->tls() ? "" : " (no TLS: use --tls-cert/--tls-key over the internet)");
+        session.server()->tls() ? "" : " (NO TLS, --insecure-http: a closed lab network only)");
   }
   if (o.open) {
     const std::string cmd = "xdg-open '" + viewer + "' >/dev/null 2>&1 &";

@@ -69,7 +69,9 @@ class Handler {
 
   ApiResponse answer(const std::vector<std::string>& parts) {
     if (parts.size() == 1 && parts[0] == "me")
-      return ok({{"label", r_.principal.label}, {"role", role_name(r_.principal.role)}});
+      return ok({{"label", r_.principal.label},
+                 {"role", role_name(r_.principal.role)},
+                 {"no_live_session", api_.no_live_session}});
     if (parts.size() == 1 && parts[0] == "patients") {
       if (!reads(r_)) return error(405, "/api/clinic/patients: GET only");
       return patients();
@@ -229,6 +231,7 @@ class Handler {
     json out = {{"patient", api_.live_patient.empty() ? json(nullptr) : json(api_.live_patient)},
                 {"running", status.has_value()}};
     if (status) out["training"] = std::move(*status);
+    if (!api_.no_live_session.empty()) out["note"] = api_.no_live_session;
     return ok(out);
   }
 
@@ -247,7 +250,9 @@ class Handler {
     for (const unsigned char c : text)
       if (c < 0x20) return error(400, r_.path + ": one line of text, no control characters");
     if (api_.live_patient.empty() || !api_.instruct || !api_.instruct(text, r_.principal.label))
-      return error(409, r_.path + ": no live session on this server");
+      return error(409, r_.path + ": " +
+                            (api_.no_live_session.empty() ? "no live session on this server"
+                                                          : api_.no_live_session));
     audit("send instruction", api_.live_patient, text);
     return ok({{"ok", true}, {"text", text}});
   }

@@ -23,6 +23,10 @@ struct ClinicApi {
   std::shared_ptr<store::SharedStore> store;
   /// The patient of this server's live session; empty when there is none (a clinic server).
   std::string live_patient;
+  /// Why this server has no live session at all (the clinic server: "no live session on the
+  /// clinic server"), said by `me` and `live` for the dashboard's live panel; empty on a
+  /// patient's server.
+  std::string no_live_session;
   /// The live session's training as a therapist follows it (LiveTraining::live_json); nullopt
   /// while none runs.
   std::function<std::optional<nlohmann::json>()> live_status;

@@ -26,6 +26,9 @@ std::string RemoteUrl::text() const {
 
 RemoteUrl parse_remote_url(const std::string& url) {
   const std::string scheme = "https://";
+  if (url.starts_with("http://"))
+    throw UsageError("'" + url + "': plain HTTP would send the token and the patient's sessions "
+                     "unencrypted; the clinic server is https://HOST[:PORT]");
   if (!url.starts_with(scheme))
     throw UsageError("the clinic server is https://HOST[:PORT] (got '" + url + "')");
   std::string rest = url.substr(scheme.size());
