@@ -11,7 +11,7 @@
 //                                            malformed HTTP/WebSocket; RSS bounded, no gaps
 //   bench_live_load soak SECONDS [VIEWERS]   RSS and fds every 10 s (default 20 viewers)
 // Options (after the mode): --armtrack PATH (default: ../bin/armtrack next to this program),
-//   --max-viewers N (passed to demo).
+//   --max-viewers N, --client-queue FRAMES (passed to demo).
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -657,8 +657,8 @@ int main(int argc, char** argv) {
       exe = args[i + 1];
       args.erase(args.begin() + static_cast<long>(i), args.begin() + static_cast<long>(i) + 2);
       --i;
-    } else if (args[i] == "--max-viewers") {
-      extra += " --max-viewers " + args[i + 1];
+    } else if (args[i] == "--max-viewers" || args[i] == "--client-queue") {
+      extra += " " + args[i] + " " + args[i + 1];
       args.erase(args.begin() + static_cast<long>(i), args.begin() + static_cast<long>(i) + 2);
       --i;
     }
@@ -675,6 +675,6 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr,
                "usage: bench_live_load viewers N SECONDS | hostile SECONDS | soak SECONDS "
-               "[VIEWERS]  [--armtrack PATH] [--max-viewers N]\n");
+               "[VIEWERS]  [--armtrack PATH] [--max-viewers N] [--client-queue FRAMES]\n");
   return 2;
 }
