@@ -13,6 +13,8 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <ctime>
+#include <memory>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
 #include "armtrack/sim/cable_sensor.hpp"
+#include "armtrack/sim/hinge_chain.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
 
 namespace {
@@ -633,6 +636,126 @@ void BM_ArmTrackerUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ArmTrackerUpdate);
+
+/// One recorded session per start path, fed to ArmTracker::update in BM_ArmTrackerPath.
+struct PathFeed {
+  arm::ArmConfig config;
+  std::vector<ImuSample> ua, fa;
+  std::vector<double> cable;
+};
+
+enum BenchPath : int { kScripted = 0, kHinge = 1, kElbow = 2 };
+
+PathFeed make_feed(int path) {
+  PathFeed f;
+  if (path == kHinge) {
+    // The hinge chain of the free-motion tests: sensors 35–40° off nominal, biases, noise.
+    sim::HingeChainParams p;
+    p.duration_s = 120.0;
+    p.upper_mounting = quat_from_rotvec(units::deg_to_rad(35.0) * Vec3(1, 0.5, -0.3).normalized());
+    p.fore_mounting = quat_from_rotvec(units::deg_to_rad(40.0) * Vec3(-0.2, 1, 0.6).normalized());
+    p.upper_gyro_bias = Vec3(0.01, -0.015, 0.008);
+    p.fore_gyro_bias = Vec3(-0.012, 0.006, 0.014);
+    p.gyro_noise = 0.002;
+    p.acc_noise = 0.002;
+    f.config.rate_hz = p.rate_hz;
+    f.config.upper_arm.length_m = 0.3;
+    f.config.forearm.length_m = 0.3;
+    f.config.start = "free-motion";
+    for (const sim::HingeChainSample& x : sim::hinge_chain_session(p)) {
+      ImuSample u, a;
+      u.t = a.t = x.t;
+      u.gyr = x.upper_gyr;
+      u.acc = x.upper_acc;
+      a.gyr = x.fore_gyr;
+      a.acc = x.fore_acc;
+      f.ua.push_back(u);
+      f.fa.push_back(a);
+      f.cable.push_back(kNaN);
+    }
+    return f;
+  }
+  const bool was = g_free_motion;
+  g_free_motion = path == kElbow;
+  SessionData d = generate(1, path == kElbow ? 2 : 1, true);
+  g_free_motion = was;
+  f.config = d.config;
+  f.ua = std::move(d.ua);
+  f.fa = std::move(d.fa);
+  f.cable = std::move(d.cable);
+  return f;
+}
+
+/// This thread's CPU time, s (a sample's cost without the other processes' share of the cores).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// Mean cost of reading thread_cpu_s() twice with nothing between (subtracted from each timing).
+double thread_cpu_overhead_s() {
+  static const double overhead = [] {
+    constexpr int kN = 20000;
+    double sum = 0;
+    for (int i = 0; i < kN; ++i) {
+      const double t0 = thread_cpu_s();
+      sum += thread_cpu_s() - t0;
+    }
+    return sum / kN;
+  }();
+  return overhead;
+}
+
+/// Cost of one ArmTracker::update per start path (range 0: scripted, hinge free motion,
+/// flexion-pronation free motion) and phase (range 1: 0 = while calibrating, the sample that
+/// completes the calibration and replays included; 1 = tracking). Each iteration is one sample
+/// pair of that phase, timed alone (manual time: this thread's CPU time); the samples of the other phase run untimed.
+/// Counters: max_us, the most expensive sample pair seen; calibrations, sessions started.
+void BM_ArmTrackerPath(benchmark::State& state) {
+  static std::array<std::unique_ptr<PathFeed>, 3> feeds;
+  const int path = static_cast<int>(state.range(0));
+  const bool tracking_phase = state.range(1) == 1;
+  if (!feeds[static_cast<std::size_t>(path)])
+    feeds[static_cast<std::size_t>(path)] = std::make_unique<PathFeed>(make_feed(path));
+  const PathFeed& f = *feeds[static_cast<std::size_t>(path)];
+  arm::ArmTracker tracker(f.config);
+  const double overhead = thread_cpu_overhead_s();
+  std::size_t k = 0;
+  double max_s = 0;
+  int sessions = 1;
+  for (auto _ : state) {
+    for (;;) {
+      if (k == f.ua.size()) {
+        k = 0;
+        tracker.reset();
+        ++sessions;
+      }
+      const bool tracking = tracker.pose().calibration == arm::CalibrationState::kTracking;
+      if (tracking == tracking_phase) break;
+      if (!tracking_phase) {
+        k = f.ua.size();  // calibration over: the session starts again
+        continue;
+      }
+      tracker.update(f.ua[k], f.fa[k], f.cable[k]);
+      ++k;
+    }
+    const double t0 = thread_cpu_s();
+    benchmark::DoNotOptimize(tracker.update(f.ua[k], f.fa[k], f.cable[k]));
+    const double s = std::max(0.0, thread_cpu_s() - t0 - overhead);
+    state.SetIterationTime(s);
+    max_s = std::max(max_s, s);
+    ++k;
+  }
+  state.counters["max_us"] = 1e6 * max_s;
+  state.counters["sessions"] = sessions;
+  state.counters["timer_us"] = 1e6 * overhead;
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmTrackerPath)
+    ->ArgNames({"path", "tracking"})
+    ->ArgsProduct({{kScripted, kHinge, kElbow}, {0, 1}})
+    ->UseManualTime();
 
 /// The one-IMU (table-top) tracker: the table-top start protocol, then forearm sweeps across the
 /// table and lifts with the elbow on the pivot, thesis error model, the forearm IMU alone.

@@ -31,6 +31,17 @@ constexpr double kTiltGravity = 9.81;
 /// Floor of the N-pose tilt σ, rad, for an accelerometer with (nearly) no bias uncertainty.
 constexpr double kTiltSigmaMin = 0.01;
 
+/// exp of a rotation vector as quat_from_rotvec, by the cos/sinc series below 0.2 rad (one
+/// sample's turn; truncation < 1e-16) — the pose prediction takes 2 × 24 of these per sample.
+Quat small_rotation(const Vec3& rv) {
+  const double a2 = rv.squaredNorm();
+  if (a2 >= 0.04) return quat_from_rotvec(rv);
+  const double x2 = 0.25 * a2;  // (angle / 2)²
+  const double c = 1 - x2 / 2 * (1 - x2 / 12 * (1 - x2 / 30 * (1 - x2 / 56 * (1 - x2 / 90))));
+  const double k = 0.5 * (1 - x2 / 6 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110)))));
+  return Quat(c, k * rv.x(), k * rv.y(), k * rv.z());
+}
+
 TwoSegmentEkfParams ekf_params(const ArmConfig& c, const ArmTrackerParams& p) {
   TwoSegmentEkfParams e = p.ekf;
   e.rate_hz = c.rate_hz;
@@ -192,9 +203,9 @@ struct ArmTracker::Impl {
     for (std::size_t i = first; i < delayed.size(); ++i) {
       const Vec3 prev = i == first ? fed_gyr[k] : delayed[i - 1].gyr[k];
       const Vec3 w = ekf.corrected_rate(k, 0.5 * (prev + delayed[i].gyr[k]));
-      q = (q * quat_from_rotvec(w * dt)).normalized();
+      q = q * small_rotation(w * dt);
     }
-    return q;
+    return q.normalized();
   }
 
   const ArmPose& update(const ImuSample& ua, const ImuSample& fa, double cable_mm) {

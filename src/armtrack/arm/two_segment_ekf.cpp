@@ -98,33 +98,40 @@ void TwoSegmentEkf::update(const std::array<Vec3, 2>& gyr, const std::array<Vec3
 }
 
 void TwoSegmentEkf::propagate(const std::array<Vec3, 2>& rate, bool hold) {
-  Mat F = Mat::Identity();
-  Mat Q = Mat::Zero();
+  // P ← F P Fᵀ + Q with F = I + G, G nonzero only in the orientation rows (the bias and scale
+  // columns): written out block by block (F P Fᵀ = B + B Gᵀ with B = P + G P, symmetric P).
+  std::array<Eigen::Matrix3d, 2> gb, gs;
   for (int s = 0; s < 2; ++s) {
     // A sample the caller found quiet on both sides of it does not turn: holding the orientation
     // there stops the angle random walk of the gyro noise during rests. (A causal rest flag would
     // not do: the detector sees a movement begin a few samples late.)
-    if (!hold) {
-      C_[s] = rotate_by_rate(C_[s], rate[s], dt_);
-      const Eigen::Matrix3d R = C_[s].toRotationMatrix();
-      F.block<3, 3>(kTheta + 3 * s, kBg + 3 * s) = -R * dt_;
-      // true rate ≈ measured − b − s⊙rate: a scale error turns the sensor by −diag(rate)·δs·dt.
-      F.block<3, 3>(kTheta + 3 * s, kS + 3 * s) = -R * rate[s].asDiagonal() * dt_;
-      Q.block<3, 3>(kTheta + 3 * s, kTheta + 3 * s)
-          .diagonal()
-          .setConstant(p.gyro_noise * p.gyro_noise * dt_);
-    }
-    Q.block<3, 3>(kBg + 3 * s, kBg + 3 * s)
-        .diagonal()
-        .setConstant(p.gyro_bias_walk * p.gyro_bias_walk * dt_);
-    Q.block<3, 3>(kBa + 3 * s, kBa + 3 * s)
-        .diagonal()
-        .setConstant(p.acc_bias_walk * p.acc_bias_walk * dt_);
-    Q.block<3, 3>(kS + 3 * s, kS + 3 * s)
-        .diagonal()
-        .setConstant(p.gyro_scale_walk * p.gyro_scale_walk * dt_);
+    if (hold) continue;
+    C_[s] = rotate_by_rate(C_[s], rate[s], dt_);
+    const Eigen::Matrix3d R = C_[s].toRotationMatrix();
+    gb[static_cast<std::size_t>(s)] = -R * dt_;
+    // true rate ≈ measured − b − s⊙rate: a scale error turns the sensor by −diag(rate)·δs·dt.
+    gs[static_cast<std::size_t>(s)] = -R * rate[s].asDiagonal() * dt_;
   }
-  P_ = F * P_ * F.transpose() + Q;
+  if (!hold) {
+    for (int s = 0; s < 2; ++s) {  // B = P + G P: the orientation rows
+      const auto i = static_cast<std::size_t>(s);
+      const Eigen::Matrix<double, 3, kN> rows = gb[i] * P_.middleRows<3>(kBg + 3 * s) +
+                                                gs[i] * P_.middleRows<3>(kS + 3 * s);
+      P_.middleRows<3>(kTheta + 3 * s) += rows;
+    }
+    for (int s = 0; s < 2; ++s) {  // B + B Gᵀ: the orientation columns
+      const auto i = static_cast<std::size_t>(s);
+      const Eigen::Matrix<double, kN, 3> cols = P_.middleCols<3>(kBg + 3 * s) * gb[i].transpose() +
+                                                P_.middleCols<3>(kS + 3 * s) * gs[i].transpose();
+      P_.middleCols<3>(kTheta + 3 * s) += cols;
+    }
+  }
+  for (int s = 0; s < 2; ++s) {
+    if (!hold) P_.diagonal().segment<3>(kTheta + 3 * s).array() += p.gyro_noise * p.gyro_noise * dt_;
+    P_.diagonal().segment<3>(kBg + 3 * s).array() += p.gyro_bias_walk * p.gyro_bias_walk * dt_;
+    P_.diagonal().segment<3>(kBa + 3 * s).array() += p.acc_bias_walk * p.acc_bias_walk * dt_;
+    P_.diagonal().segment<3>(kS + 3 * s).array() += p.gyro_scale_walk * p.gyro_scale_walk * dt_;
+  }
 }
 
 void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Vec3, 2>& alpha,
@@ -206,23 +213,33 @@ template <int M>
 void TwoSegmentEkf::correct(const Eigen::Matrix<double, M, 1>& y,
                             const Eigen::Matrix<double, M, kN>& H,
                             const Eigen::Matrix<double, M, M>& R) {
-  const Eigen::Matrix<double, kN, M> PHt = P_ * H.transpose();
-  Eigen::Matrix<double, M, M> S = H * PHt + R;
+  // H is block-sparse (each measurement sees a few 3-state blocks): P Hᵀ and H P Hᵀ over the
+  // blocks it touches only.
+  Eigen::Matrix<double, kN, M> PHt = Eigen::Matrix<double, kN, M>::Zero();
+  for (int b = 0; b < kN; b += 3)
+    if (!H.template middleCols<3>(b).isZero(0.0))
+      PHt.noalias() += P_.template middleCols<3>(b) * H.template middleCols<3>(b).transpose();
+  Eigen::Matrix<double, M, M> S = R;
+  for (int b = 0; b < kN; b += 3)
+    if (!H.template middleCols<3>(b).isZero(0.0))
+      S.noalias() += H.template middleCols<3>(b) * PHt.template middleRows<3>(b);
   // Gate gross outliers (a knock on the sensor, a slipped strap): scale R up instead of trusting.
-  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt0(S);
-  const double nis = y.dot(llt0.solve(y));
+  Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
+  const double nis = y.dot(llt.solve(y));
   const double gate = kGatePerDim * M + kGateOffset;
-  Eigen::Matrix<double, M, M> Rg = R;
   if (nis > gate) {
-    Rg *= nis / gate;
-    S = H * PHt + Rg;
+    S += R * (nis / gate - 1.0);
+    llt.compute(S);
   }
-  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
-  const Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
-  const Eigen::Matrix<double, kN, 1> dx = K * y;
-  const Mat IKH = Mat::Identity() - K * H;
-  P_ = IKH * P_ * IKH.transpose() + K * Rg * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose());
+  // With S = L Lᵀ and W = L⁻¹ (PHᵀ)ᵀ: K = PHᵀ S⁻¹ = Wᵀ L⁻¹, and the covariance update
+  // P − K H P = P − Wᵀ W (the Joseph form's value for this optimal K), symmetric by construction.
+  Eigen::Matrix<double, M, kN> W = PHt.transpose();
+  llt.matrixL().solveInPlace(W);
+  Eigen::Matrix<double, M, 1> z = y;
+  llt.matrixL().solveInPlace(z);
+  const Eigen::Matrix<double, kN, 1> dx = W.transpose() * z;
+  P_.template selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0);
+  P_.template triangularView<Eigen::StrictlyUpper>() = P_.transpose();
   inject(dx);
 }
 
