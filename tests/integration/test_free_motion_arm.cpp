@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "armtrack/arm/arm_tracker.hpp"
+#include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
 
@@ -69,8 +70,17 @@ TEST(FreeMotionArm, CalibratesFromEverydayMovementAndTracksTheHookTip) {
     m += 1;
   }
   ASSERT_GT(m, 0);
-  // Generous: bench_arm --free-motion measures about 1 cm on this seed (bench/README.md).
+  // Generous: bench_arm --free-motion measures about 0.5 cm on this seed (bench/README.md).
   EXPECT_LT(std::sqrt(se / m), 0.03);
+  // The upper arm's mounting about its flexion axis (the hinge constraint cannot see it; the
+  // elbow's acceleration in the forearm sensor can): refined by the two-segment filter to well
+  // below the calibration's error.
+  const Vec3 cal = rotvec_from_quat(Quat(tracker.calibration().upper_arm_mounting) *
+                                    Quat(sc.session->true_mounting(0)).conjugate());
+  const Vec3 end = rotvec_from_quat(Quat(tracker.mounting(0)) *
+                                    Quat(sc.session->true_mounting(0)).conjugate());
+  EXPECT_LT(std::abs(units::rad_to_deg(end.x())), 1.0) << "calibrated "
+                                                       << units::rad_to_deg(cal.x()) << "°";
 }
 
 TEST(FreeMotionArm, NoMotionNeverCalibrates) {

@@ -171,6 +171,11 @@ void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Ve
   H.block<3, 3>(3, kTheta) = -Cf.transpose() * skew(a_elbow);
   H.block<3, 3>(3, kBa + 3) = Eigen::Matrix3d::Identity();
   H.block<3, 3>(3, kP + 3) = Kf * Mf.transpose();
+  // The elbow sits at (0, 0, −l) in the upper arm's segment frame, Muᵀ·(0, 0, −l) in its sensor
+  // frame: the upper arm's mounting (all three axes, the one about the hinge included, which the
+  // hinge constraint cannot see) moves the elbow the forearm accelerometer feels.
+  // m ← exp(δ)·m turns Muᵀ·e into Muᵀ·(e + e × δ).
+  H.block<3, 3>(3, kM) = Cf.transpose() * Cu * Ku * Mu.transpose() * skew(Vec3(0, 0, -len_[0]));
   const double kin_f = (Cf.transpose() * a_elbow + kin_f_own).norm();
   const double sf = p.acc_model_floor * p.acc_model_floor + std::pow(p.acc_model_rel * kin_f, 2) +
                     white +
