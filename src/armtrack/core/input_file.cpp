@@ -114,7 +114,9 @@ std::size_t InputFile::read(std::span<char> out) {
 bool InputFile::getline(std::string& line) {
   std::size_t scanned = begin_;
   for (;;) {
-    const void* nl = std::memchr(buf_.data() + scanned, '\n', end_ - scanned);
+    // (memchr of an empty buffer's null data() is undefined even for 0 bytes: UBSan.)
+    const void* nl = end_ > scanned ? std::memchr(buf_.data() + scanned, '\n', end_ - scanned)
+                                    : nullptr;
     if (nl) {
       const auto pos = static_cast<std::size_t>(static_cast<const char*>(nl) - buf_.data());
       if (pos - begin_ > kMaxLineBytes) break;
