@@ -232,6 +232,82 @@ TYPED_TEST(SyncTest, OfflineKeepsTheQueue) {
   EXPECT_EQ(sync::sync_sessions(*this->home_, this->options(this->clinic_->port())).stored, 1);
 }
 
+// The other way (docs/clinic.md, 'Plans from the clinic'): a plan a therapist prescribes at the
+// clinic arrives in the home store after a sync, once, as the plan the next session takes; it
+// supersedes an older undelivered one; a plan fetched again (its acknowledgement lost) is not
+// stored twice; a patient's token reads only that patient's plan.
+TYPED_TEST(SyncTest, APlanPrescribedAtTheClinicArrivesAtHomeOnce) {
+  using nlohmann::json;
+  this->session_with_log("p.atlog", 2);
+  const auto o = this->options(this->clinic_->port());
+  auto r = sync::sync_sessions(*this->home_, o);  // the upload makes P-1 known at the clinic
+  EXPECT_EQ(r.stored, 1) << r.error;
+  EXPECT_EQ(r.plans, 0);
+  auto& clinic = this->clinic_->store();
+  const std::string older = R"({"exercises":[{"exercise":"reach","level":1,"repetitions":2}]})";
+  const std::string plan = R"({"exercises":[{"exercise":"reach","level":2,"repetitions":4}]})";
+  clinic.prescribe_plan("P-1", older, "therapist-anna");
+  const std::int64_t clinic_id = clinic.prescribe_plan("P-1", plan, "therapist-anna");
+
+  r = sync::sync_sessions(*this->home_, o);
+  EXPECT_EQ(r.plans, 1) << r.error;
+  EXPECT_FALSE(r.plans_failed) << r.error;
+  auto home_plans = this->home_->prescribed_plans("P-1");
+  ASSERT_EQ(home_plans.size(), 1u);
+  EXPECT_EQ(json::parse(home_plans[0].plan_json), json::parse(plan));
+  EXPECT_EQ(home_plans[0].author, "therapist-anna");
+  EXPECT_EQ(home_plans[0].created_at, clinic.prescribed_plans("P-1")[0].created_at);
+  const auto pending = this->home_->pending_plan("P-1");
+  ASSERT_TRUE(pending);
+  EXPECT_EQ(pending->id, home_plans[0].id);
+  const auto origin = this->home_->database().query(
+      "SELECT clinic_remote, clinic_plan_id FROM prescribed_plans WHERE id = ?", {pending->id});
+  EXPECT_EQ(origin.at(0).text(0), sync::parse_remote_url(o.remote).text());
+  EXPECT_EQ(origin.at(0).integer(1), clinic_id);
+  store::SyncStore clinic_q(clinic);
+  EXPECT_FALSE(clinic_q.undelivered_plan("P-1")) << "delivered, and the older one superseded";
+
+  // Nothing new: nothing fetched. The acknowledgement lost: fetched again, stored once.
+  r = sync::sync_sessions(*this->home_, o);
+  EXPECT_EQ(r.plans, 0);
+  clinic.database().exec("UPDATE prescribed_plans SET delivered_at = NULL");
+  r = sync::sync_sessions(*this->home_, o);
+  EXPECT_EQ(r.plans, 0) << r.error;
+  EXPECT_FALSE(r.plans_failed) << r.error;
+  EXPECT_EQ(this->home_->prescribed_plans("P-1").size(), 1u);
+  EXPECT_FALSE(clinic_q.undelivered_plan("P-1"));
+
+  // A plan of P-2: P-1's token gets 403 for it, and its sync skips P-2 (known at home too).
+  store::Patient p2;
+  p2.code = "P-2";
+  clinic.add_patient(p2);
+  this->home_->add_patient(p2);
+  clinic.prescribe_plan("P-2", plan, "therapist-anna");
+  sync::HttpsClient c({sync::parse_remote_url(o.remote), this->dir_ / "cert.pem", 5000ms, {}});
+  auto got = c.request("GET", "/api/sync/patients/P-2/plan", kToken);
+  EXPECT_EQ(got.status, 403) << got.body;
+  EXPECT_EQ(got.body.find("repetitions"), std::string::npos) << got.body;
+  got = c.request("POST", "/api/sync/patients/P-2/plan/delivered", kToken, R"({"plan":1})",
+                  "application/json");
+  EXPECT_EQ(got.status, 403) << got.body;
+  r = sync::sync_sessions(*this->home_, o);
+  EXPECT_EQ(r.plans, 0);
+  EXPECT_FALSE(r.plans_failed) << r.error;
+  EXPECT_TRUE(this->home_->prescribed_plans("P-2").empty());
+  EXPECT_TRUE(clinic_q.undelivered_plan("P-2")) << "still waiting for P-2's own home system";
+  // P-2's token: GET answers the plan; a bad acknowledgement is refused.
+  got = c.request("GET", "/api/sync/patients/P-2/plan", kOtherToken);
+  ASSERT_EQ(got.status, 200) << got.body;
+  EXPECT_EQ(json::parse(got.body)["state"], "plan");
+  EXPECT_EQ(json::parse(got.body)["plan"], json::parse(plan));
+  got = c.request("POST", "/api/sync/patients/P-2/plan/delivered", kOtherToken,
+                  R"({"plan":"x"})", "application/json");
+  EXPECT_EQ(got.status, 400) << got.body;
+  got = c.request("POST", "/api/sync/patients/P-2/plan/delivered", kOtherToken,
+                  json{{"plan", clinic_id}}.dump(), "application/json");
+  EXPECT_EQ(got.status, 404) << "P-1's plan id is not P-2's: " << got.body;
+}
+
 // The queue's table on either backend (a home store may be PostgreSQL too): the upsert of each
 // state change, unsent() and its failed sessions.
 TYPED_TEST(SyncTest, QueueStateOnThisBackend) {

@@ -1,6 +1,7 @@
 // `armtrack sync --to https://HOST:PORT --token T`: uploads every finished session of the home
 // store the clinic server has not acknowledged (docs/clinic.md) — resumable, retried with backoff
-// while offline, its queue state in the store; `--status` lists the queue.
+// while offline, its queue state in the store; then fetches the plans a therapist prescribed at
+// the clinic into the home store; `--status` lists the queue.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -71,19 +72,22 @@ int run_sync(const SyncCommand& c) {
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf(
       "sync: %d stored, %d already there, %d failed, %d left; %lld bytes sent (%lld acknowledged) "
-      "in %.1f s over %d connections\n",
+      "in %.1f s over %d connections; %d new plans from the clinic\n",
       r.stored, r.already, r.failed, r.left, static_cast<long long>(r.bytes_sent),
-      static_cast<long long>(r.bytes_acked), s, r.connections);
+      static_cast<long long>(r.bytes_acked), s, r.connections, r.plans);
   if (r.left > 0) {
     std::fprintf(stderr, "armtrack sync: %d sessions still queued (%s); run sync again\n", r.left,
                  r.error.c_str());
     return 1;
   }
-  return r.failed > 0 ? 1 : 0;
+  if (r.plans_failed)
+    std::fprintf(stderr, "armtrack sync: a plan from the clinic was not fetched (%s); run sync again\n",
+                 r.error.c_str());
+  return r.failed > 0 || r.plans_failed ? 1 : 0;
 }
 
 const Registration reg{
-    "sync", "Upload finished sessions to the clinic server (HTTPS, resumable)",
+    "sync", "Upload finished sessions to the clinic server (HTTPS, resumable) and fetch the plans prescribed there",
     [](CLI::App& sub) {
       auto c = std::make_shared<SyncCommand>();
       add_sync_options(sub, c->flags, "");

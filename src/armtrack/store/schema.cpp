@@ -164,6 +164,18 @@ CREATE TABLE received_sessions (
 );
 )sql";
 
+/// Plans from the clinic (docs/clinic.md, 'Plans from the clinic'). Version 4. On a clinic
+/// server: when a prescribed plan was delivered to the patient's home system. On a home system:
+/// which clinic plan a prescribed plan is (server and its id there), so a plan fetched twice is
+/// stored once.
+const char* const kVersion4 = R"sql(
+ALTER TABLE prescribed_plans ADD COLUMN delivered_at TEXT;
+ALTER TABLE prescribed_plans ADD COLUMN clinic_remote TEXT;
+ALTER TABLE prescribed_plans ADD COLUMN clinic_plan_id BIGINT;
+CREATE UNIQUE INDEX prescribed_plans_from_clinic
+  ON prescribed_plans (patient_id, clinic_remote, clinic_plan_id);
+)sql";
+
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
   for (auto pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
     s.replace(pos, from.size(), to);
@@ -173,7 +185,7 @@ void replace_all(std::string& s, const std::string& from, const std::string& to)
 
 const std::vector<Migration>& schema_migrations() {
   static const std::vector<Migration> migrations{
-      {1, kVersion1}, {2, kVersion2}, {3, kSyncTables}};
+      {1, kVersion1}, {2, kVersion2}, {3, kSyncTables}, {4, kVersion4}};
   return migrations;
 }
 

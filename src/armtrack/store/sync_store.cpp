@@ -137,4 +137,53 @@ std::int64_t SyncStore::import_session(const SessionRecord& s,
   return id;
 }
 
+std::pair<std::int64_t, bool> SyncStore::receive_plan(const PrescribedPlan& plan,
+                                                     const std::string& remote) {
+  if (plan.plan_json.empty()) throw InputError("a plan from the clinic has no plan JSON");
+  Transaction tx(db_);
+  const auto pid = db_.query("SELECT id FROM patients WHERE code = ?", {plan.patient});
+  if (pid.empty()) throw InputError("no patient '" + plan.patient + "' in this store");
+  const std::int64_t patient_id = pid[0].integer(0);
+  const auto had = db_.query(
+      "SELECT id FROM prescribed_plans WHERE patient_id = ? AND clinic_remote = ? AND "
+      "clinic_plan_id = ?",
+      {patient_id, remote, plan.id});
+  if (!had.empty()) return {had[0].integer(0), false};
+  const auto rows = db_.query(
+      "INSERT INTO prescribed_plans (patient_id, plan_json, author, created_at, clinic_remote, "
+      "clinic_plan_id) VALUES (?, ?, ?, ?, ?, ?) RETURNING id",
+      {patient_id, plan.plan_json, plan.author,
+       plan.created_at.empty() ? now_utc() : plan.created_at, remote, plan.id});
+  tx.commit();
+  return {rows.at(0).integer(0), true};
+}
+
+std::optional<PrescribedPlan> SyncStore::undelivered_plan(const std::string& patient) {
+  const auto rows = db_.query(
+      "SELECT pp.id, p.code, pp.plan_json, pp.author, pp.created_at, pp.taken_by_session "
+      "FROM prescribed_plans pp JOIN patients p ON p.id = pp.patient_id WHERE p.code = ? AND "
+      "pp.delivered_at IS NULL AND pp.clinic_plan_id IS NULL ORDER BY pp.id DESC LIMIT 1",
+      {patient});
+  if (rows.empty()) return std::nullopt;
+  const Row& r = rows[0];
+  PrescribedPlan p{r.integer(0), r.text(1), r.text(2), r.text(3), r.text(4), std::nullopt};
+  if (!r.is_null(5)) p.taken_by_session = r.integer(5);
+  return p;
+}
+
+void SyncStore::mark_plan_delivered(const std::string& patient, std::int64_t plan) {
+  Transaction tx(db_);
+  const auto rows = db_.query(
+      "SELECT pp.patient_id FROM prescribed_plans pp JOIN patients p ON p.id = pp.patient_id "
+      "WHERE p.code = ? AND pp.id = ?",
+      {patient, plan});
+  if (rows.empty())
+    throw InputError("patient '" + patient + "' has no prescribed plan " + std::to_string(plan));
+  db_.exec(
+      "UPDATE prescribed_plans SET delivered_at = ? WHERE patient_id = ? AND id <= ? AND "
+      "delivered_at IS NULL AND clinic_plan_id IS NULL",
+      {now_utc(), rows[0].integer(0), plan});
+  tx.commit();
+}
+
 }  // namespace armtrack::store

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "armtrack/store/session_store.hpp"
@@ -57,7 +58,20 @@ class SyncStore {
   void record_done(std::int64_t session, const std::string& remote, std::int64_t remote_session,
                    std::int64_t bytes);
 
+  /// Stores `plan` — plan `plan.id` of clinic server `remote`, for `plan.patient` — as a
+  /// prescribed plan here (same JSON, author and time; clinic_remote and clinic_plan_id say
+  /// where it came from), unless it is stored already. Returns its id here and whether it is new.
+  /// InputError if the patient is unknown here.
+  std::pair<std::int64_t, bool> receive_plan(const PrescribedPlan& plan, const std::string& remote);
+
   // --- clinic side ---
+  /// The patient's newest plan prescribed on this server (not received from another) that is not
+  /// delivered to the home system yet; none when there is none or the patient is unknown here.
+  std::optional<PrescribedPlan> undelivered_plan(const std::string& patient);
+  /// The home system stored `plan`: it and the patient's older plans (superseded by it) are
+  /// delivered. InputError if the patient has no such plan here.
+  void mark_plan_delivered(const std::string& patient, std::int64_t plan);
+
   std::optional<ReceivedSession> find_received(const std::string& patient,
                                                const std::string& origin_key);
   /// Stores an uploaded session whole — its record (status, times, SHA-256 as sent; `raw_log` is

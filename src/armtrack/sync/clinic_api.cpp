@@ -114,6 +114,8 @@ std::optional<fs::path> ClinicSync::complete_log(const std::string& code,
 // /api/sync/patients/CODE/sessions          POST  offer (JSON)
 // /api/sync/patients/CODE/logs/SHA          GET   resume point
 // /api/sync/patients/CODE/logs/SHA?offset=N&size=S  PUT  a chunk (octet-stream)
+// /api/sync/patients/CODE/plan              GET   the newest plan not delivered yet
+// /api/sync/patients/CODE/plan/delivered    POST  {"plan": ID}: the home system stored it
 std::optional<ApiResponse> ClinicSync::operator()(const live::ApiRequest& req) {
   constexpr std::string_view kPrefix = "/api/sync/patients/";
   if (!req.path.starts_with("/api/sync/")) return std::nullopt;
@@ -130,8 +132,16 @@ std::optional<ApiResponse> ClinicSync::operator()(const live::ApiRequest& req) {
   }
   // A home system's token is its patient's: it reaches that patient's uploads only.
   if (req.principal.role == live::Role::patient && req.principal.patient_code != code)
-    return error(403, "this token may upload only its own patient's sessions");
+    return error(403, "this token may reach only its own patient's sessions and plans");
   try {
+    if (what == "plan") {
+      if (req.method != "GET") return error(405, "GET " + req.path);
+      return next_plan(code);
+    }
+    if (what == "plan/delivered") {
+      if (req.method != "POST") return error(405, "POST {\"plan\": ID} to " + req.path);
+      return plan_delivered(code, req);
+    }
     if (what == "sessions") {
       if (req.method != "POST") return error(405, "POST an offer to " + req.path);
       return offer(code, req);
@@ -187,6 +197,34 @@ ApiResponse ClinicSync::offer(const std::string& code, const live::ApiRequest& r
     cfg_.log("sync: patient " + code + ": session " + std::to_string(id) + " stored (" +
              std::to_string(o.trials.size()) + " trials, log " + o.sha256.substr(0, 12) + ")");
   return answer(201, {{"state", "stored"}, {"session", id}, {"already", false}});
+}
+
+ApiResponse ClinicSync::next_plan(const std::string& code) {
+  store::SyncStore sync(*cfg_.store);
+  const auto plan = sync.undelivered_plan(code);
+  if (!plan) return answer(200, {{"state", "none"}});
+  json plan_json = json::parse(plan->plan_json, nullptr, false);
+  if (plan_json.is_discarded()) return error(500, "prescribed plan " + std::to_string(plan->id) + " is not JSON");
+  return answer(200, {{"state", "plan"},
+                      {"id", plan->id},
+                      {"plan", std::move(plan_json)},
+                      {"author", plan->author},
+                      {"created_at", plan->created_at}});
+}
+
+ApiResponse ClinicSync::plan_delivered(const std::string& code, const live::ApiRequest& req) {
+  const json j = json::parse(req.body, nullptr, false);
+  if (!j.is_object() || !j.contains("plan") || !j["plan"].is_number_integer())
+    return error(400, "POST {\"plan\": ID} (the id GET .../plan answered)");
+  const auto id = j["plan"].get<std::int64_t>();
+  try {
+    store::SyncStore(*cfg_.store).mark_plan_delivered(code, id);
+  } catch (const InputError& e) {
+    return error(404, e.what());
+  }
+  if (cfg_.log)
+    cfg_.log("sync: patient " + code + ": plan " + std::to_string(id) + " delivered");
+  return answer(200, {{"state", "delivered"}, {"plan", id}});
 }
 
 ApiResponse ClinicSync::log_status(const std::string& code, const std::string& sha) {

@@ -2,7 +2,9 @@
 // live::Server under /api/sync/. A home system offers a finished session (sync/offer.hpp); the
 // server answers "stored" (it has it, or has its raw log and stores it now) or "upload from byte
 // N"; the raw log then arrives in chunks, is verified against its SHA-256 and kept as
-// DATA_DIR/logs/CODE/SHA.atlog (names are pseudonymous codes and hashes only).
+// DATA_DIR/logs/CODE/SHA.atlog (names are pseudonymous codes and hashes only). The home system
+// also fetches the newest plan a therapist prescribed here and acknowledges it ('Plans from the
+// clinic').
 #pragma once
 
 #include <cstdint>
@@ -48,6 +50,8 @@ class ClinicSync {
 
  private:
   live::ApiResponse offer(const std::string& code, const live::ApiRequest& request);
+  live::ApiResponse next_plan(const std::string& code);
+  live::ApiResponse plan_delivered(const std::string& code, const live::ApiRequest& req);
   live::ApiResponse log_status(const std::string& code, const std::string& sha256);
   live::ApiResponse put_chunk(const std::string& code, const std::string& sha256,
                               const live::ApiRequest& request);

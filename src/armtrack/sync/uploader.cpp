@@ -10,6 +10,7 @@
 #include "armtrack/store/sync_store.hpp"
 #include "armtrack/sync/https_client.hpp"
 #include "armtrack/sync/offer.hpp"
+#include "armtrack/train/plan.hpp"
 
 namespace armtrack::sync {
 namespace {
@@ -64,6 +65,8 @@ class Uploader {
         break;
       }
     }
+    // Then the other way: the plans a therapist prescribed at the clinic (while the link is up).
+    if (report_.left == 0 && !stopped()) fetch_plans();
     report_.connections = client_.connections();
     return report_;
   }
@@ -192,6 +195,60 @@ class Uploader {
     if (a.value("state", "") != "stored")
       throw NetworkError(name + ": the server does not have the whole log after its upload");
     report_.bytes_acked += offer.log_bytes - start;
+  }
+
+  /// Fetches the newest undelivered plan of each patient of the home store, stores it (once, by
+  /// the clinic's plan id) and acknowledges it. A patient the token is not for is skipped; a
+  /// network failure leaves the plan at the clinic for the next run.
+  void fetch_plans() {
+    for (const store::Patient& p : home_.patients()) {
+      if (stopped()) return;
+      try {
+        fetch_plan(p.code);
+      } catch (const NetworkError& e) {
+        client_.disconnect();
+        report_.plans_failed = true;
+        report_.error = std::string("plan of patient ") + p.code + ": " + e.what();
+        log(report_.error + " (the clinic keeps it for the next run)");
+      } catch (const Refused& e) {
+        report_.plans_failed = true;
+        report_.error = std::string("plan of patient ") + p.code + ": " + e.what();
+        log(report_.error);
+      }
+    }
+  }
+
+  void fetch_plan(const std::string& code) {
+    const std::string base = "/api/sync/patients/" + code + "/plan";
+    const auto r = client_.request("GET", base, o_.token);
+    if (r.status == 403) {  // a home system's token is one patient's: the others are not ours
+      log("patient " + code + ": no plans for this token (" + error_of(r) + ")");
+      return;
+    }
+    check(r, "GET " + base);
+    const json a = body_of(r);
+    if (a.value("state", "") != "plan") return;
+    store::PrescribedPlan plan;
+    plan.patient = code;
+    plan.id = a.value("id", std::int64_t{0});
+    plan.author = a.value("author", "");
+    plan.created_at = a.value("created_at", "");
+    if (plan.id <= 0 || !a.contains("plan") || !a["plan"].is_object())
+      throw Refused("GET " + base + ": an answer without a plan id and plan");
+    plan.plan_json = a["plan"].dump();
+    try {
+      train::parse_plan(plan.plan_json, "clinic plan " + std::to_string(plan.id));
+    } catch (const std::exception& e) {
+      throw Refused(std::string("the clinic's plan is not a plan: ") + e.what());
+    }
+    const auto [id, added] = sync_.receive_plan(plan, remote_.text());
+    if (added) ++report_.plans;
+    log("patient " + code + ": plan " + std::to_string(plan.id) + " by " + plan.author +
+        (added ? " stored as prescribed plan " : " stored already as prescribed plan ") +
+        std::to_string(id));
+    const auto d = client_.request("POST", base + "/delivered", o_.token,
+                                   json{{"plan", plan.id}}.dump(), "application/json");
+    check(d, "POST " + base + "/delivered");
   }
 
   json post_offer(const std::string& base, const Offer& offer, std::int64_t id) {

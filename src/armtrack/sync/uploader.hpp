@@ -1,7 +1,8 @@
 // The home system's side of clinic sync (docs/clinic.md): uploads every finished session of the
 // store that the clinic server has not acknowledged — offer, resume point, raw log in chunks,
 // offer again — resuming where the server's copy ends, retrying with exponential backoff while
-// the link is down, and keeping the queue's state in the store (store/sync_store.hpp).
+// the link is down, and keeping the queue's state in the store (store/sync_store.hpp). Then it
+// fetches the plans a therapist prescribed at the clinic into the home store.
 #pragma once
 
 #include <chrono>
@@ -44,12 +45,15 @@ struct SyncReport {
   std::int64_t bytes_sent = 0;    ///< raw-log bytes put on the wire (chunks, resent ones too)
   std::int64_t bytes_acked = 0;   ///< raw-log bytes the server got in this run (the logs' sizes
                                   ///< less what it had at the start); sent − acked = resent
+  int plans = 0;             ///< plans prescribed at the clinic newly stored at home
+  bool plans_failed = false; ///< a plan could not be fetched (error says why); it stays there
   int connections = 0;       ///< TLS connections opened
   int retries = 0;           ///< failed attempts that were retried
   std::string error;         ///< why sessions are left or failed (one line); empty when all went
 };
 
-/// Uploads the queue once through; returns when every session is stored or given up on, or the
+/// Uploads the queue once through, then fetches each home patient's newest plan prescribed at
+/// the clinic (stored once as a prescribed plan, however often it arrives); returns when every session is stored or given up on, or the
 /// link stayed down past give_up_after, or stop() — never throws for a network failure.
 /// Throws UsageError for a bad URL, CertificateError (InputError) for an untrusted server and
 /// InputError when the server refuses the token (401/403): retrying cannot help those.
