@@ -3,7 +3,9 @@
 // is a patient token of the clinic store), a second `sync` sends nothing, the clinic stores the
 // log under its SHA-256, an untrusted certificate is refused with one line; then a therapist's
 // token of the clinic store sees the patient, its progress and the replay of the uploaded log on
-// the clinic's dashboard API, a patient's token gets 403 on the dashboard, none 401. And the TLS
+// the clinic's dashboard API, a patient's token gets 403 on the dashboard, none 401; a plan the
+// therapist writes there reaches the home store with the next sync and the next `demo
+// --patient` plays it. And the TLS
 // rule (docs/access.md): servers off loopback without TLS, plain-HTTP sync and plain MQTT to
 // another host are refused with one line.
 #include <gtest/gtest.h>
@@ -113,6 +115,23 @@ TEST(SyncCli, DemoUploadsItsSessionToTheClinicOnceAndTheTherapistSeesIt) {
   EXPECT_NE(wrong.output.find("HTTP 401"), std::string::npos) << wrong.output;
   sync_says("1 stored");  // its log is at the clinic already
 
+  // The therapist writes the next plan in the clinic's dashboard; the home system's next sync
+  // fetches it into the home store (once: the sync after that fetches nothing new).
+  sync::HttpsClient writer({sync::parse_remote_url(url), dir / "cert.pem", std::chrono::seconds(10), {}});
+  const std::string next_plan =
+      R"({"exercises":[{"exercise":"reach","level":3,"repetitions":2}]})";
+  const auto put = writer.request("PUT", "/api/clinic/patients/P-7/plan", therapist, next_plan,
+                                  "application/json");
+  ASSERT_EQ(put.status, 200) << put.body;
+  for (const char* plans : {"1 new plans", "0 new plans"}) {
+    const auto r = run_armtrack("sync --to " + url + " --token " + token + " --ca " +
+                                q(dir / "cert.pem") + " --db " + q(home_db));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find(std::string(plans) + " from the clinic"), std::string::npos) << r.output;
+  }
+  ASSERT_EQ(home.prescribed_plans("P-7").size(), 1u);
+  EXPECT_EQ(home.prescribed_plans("P-7")[0].author, "dr-k");
+
   // The therapist at the clinic: the dashboard API over the clinic's store, the replay from the
   // uploaded raw log.
   sync::HttpsClientOptions http;
@@ -196,6 +215,16 @@ TEST(SyncCli, DemoUploadsItsSessionToTheClinicOnceAndTheTherapistSeesIt) {
   EXPECT_EQ(bvh.exit_code, 0) << bvh.output;
   EXPECT_TRUE(read_all(dir / "s.bvh").starts_with("HIERARCHY")) << bvh.output;
   EXPECT_EQ(clinic.trials(sessions[0].id).size(), home.trials(home_sessions[0].id).size());
+  // The next home session plays the plan the therapist wrote at the clinic.
+  const auto played = run_armtrack("demo --patient P-7 --db " + q(home_db) +
+                                   " --http-port 0 --seconds 2 --record-dir " + q(dir / "rec"));
+  EXPECT_EQ(played.exit_code, 0) << played.output;
+  EXPECT_NE(played.output.find("prescribed by dr-k"), std::string::npos) << played.output;
+  const auto taken = home.prescribed_plans("P-7").at(0);
+  ASSERT_TRUE(taken.taken_by_session) << played.output;
+  const auto plan_played = nlohmann::json::parse(home.session(*taken.taken_by_session).plan_json);
+  EXPECT_EQ(plan_played["exercises"][0]["level"], 3) << plan_played.dump();
+  EXPECT_EQ(plan_played["exercises"][0]["repetitions"], 2) << plan_played.dump();
   // Only codes and hashes in the clinic's file names.
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir / "clinic-data")) {
     const std::string name = e.path().filename().string();
