@@ -1,6 +1,9 @@
 // live::OscSink: one bundle per frame, armtrack addresses in the body frame and VMC bones in
 // Unity's frame, received by a liblo server on a loopback port.
 #include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
 #include <lo/lo.h>
 
 #include <chrono>
@@ -27,12 +30,18 @@ int on_message(const char* path, const char* types, lo_arg** argv, int argc, lo_
   auto* r = static_cast<Received*>(user);
   std::vector<double> f;
   std::string s;
+  // liblo's arguments sit at 4-byte offsets in the packet: read them by memcpy, not through the
+  // lo_arg union (8-byte aligned members; UBSan).
+  auto read = [&](int i, auto v) {
+    std::memcpy(&v, argv[i], sizeof v);
+    return v;
+  };
   for (int i = 0; i < argc; ++i) {
-    if (types[i] == 'f') f.push_back(argv[i]->f);
-    if (types[i] == 'd') f.push_back(argv[i]->d);
-    if (types[i] == 'i') f.push_back(argv[i]->i);
-    if (types[i] == 'h') f.push_back(static_cast<double>(argv[i]->h));
-    if (types[i] == 's') s = &argv[i]->s;
+    if (types[i] == 'f') f.push_back(read(i, float{}));
+    if (types[i] == 'd') f.push_back(read(i, double{}));
+    if (types[i] == 'i') f.push_back(read(i, std::int32_t{}));
+    if (types[i] == 'h') f.push_back(static_cast<double>(read(i, std::int64_t{})));
+    if (types[i] == 's') s = reinterpret_cast<const char*>(argv[i]);
   }
   std::lock_guard lock(r->mutex);
   const std::string key = s.empty() ? std::string(path) : std::string(path) + ":" + s;
