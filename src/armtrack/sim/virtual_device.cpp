@@ -326,7 +326,8 @@ void VirtualDevice::run() {
 
     // Sleep until the next sample is due, a byte arrives or stop() wakes us.
     const double next_s = static_cast<double>(board.next_wakeup_us()) * 1e-6;
-    double wait = std::clamp(next_s - elapsed, 0.0, 0.005);
+    // A stalled board's next sample never comes (its clock is not advanced): just poll the PC.
+    double wait = stalled ? 0.005 : std::clamp(next_s - elapsed, 0.0, 0.005);
     if (!outq.empty()) wait = std::min(wait, 0.001);
     pollfd fds[2] = {{master_fd_, POLLIN, 0}, {wake_pipe_[0], POLLIN, 0}};
     const timespec ts{0, static_cast<long>(wait * 1e9)};
