@@ -28,8 +28,6 @@ if(ARMTRACK_SANITIZE)
   add_compile_options(-fsanitize=${ARMTRACK_SANITIZE} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${ARMTRACK_SANITIZE})
-  # Tests that inspect the objects themselves (what they link against) know the instrumentation.
-  add_compile_definitions(ARMTRACK_SANITIZED=1)
 endif()
 if(ARMTRACK_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
