@@ -11,6 +11,21 @@
 
 namespace armtrack::testing {
 
+/// True in an ASan or TSan build (this test and the armtrack it runs come from the same tree):
+/// such a program reserves terabytes of shadow address space, so `ulimit -v` and link-level
+/// checks of what an object references do not apply there.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 /// tests/data: the small reference files that are part of the repository (tests/data/README.md).
 inline std::filesystem::path test_data() { return ARMTRACK_TEST_DATA; }
 /// Larger reference data fetched by scripts/fetch-data (may be absent; tests that need it skip

@@ -179,9 +179,8 @@ TEST(Firmware, NeverAllocates) {
 
 // Link-level proof: the firmware objects reference no allocator and no exception machinery.
 TEST(Firmware, LibraryReferencesNoHeapOrExceptions) {
-#ifdef ARMTRACK_SANITIZED
-  GTEST_SKIP() << "a sanitizer build: its runtime's calls are in every object (the plain build checks)";
-#endif
+  if (armtrack::testing::kSanitized)
+    GTEST_SKIP() << "a sanitizer build: its runtime's calls are in every object (the plain build checks)";
   const auto root = armtrack::testing::armtrack_exe().parent_path().parent_path();
   const std::vector<std::filesystem::path> libs = {root /
                                                    "src/armtrack/firmware/libarmtrack_firmware.a"};

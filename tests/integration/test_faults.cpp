@@ -58,6 +58,7 @@ TEST(Faults, SigtermWhileAnEndlessInputIsReadStopsAtOnce) {
 }
 
 TEST(Faults, DevZeroAsInputIsAnErrorNotUnboundedMemory) {
+  if (armtrack::testing::kSanitized) GTEST_SKIP() << "ulimit -v and a sanitizer's shadow memory";
   TempDir dir;
   const auto t0 = Clock::now();
   // 1 GiB of address space: far more than the bounded reader needs, far less than endless.
