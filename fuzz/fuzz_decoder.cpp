@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t at = 0; at < stream.size(); at += chunk) {
     decoder.feed(stream.subspan(at, std::min(chunk, stream.size() - at)), frames);
   }
-  decoder.finish();
+  decoder.finish(frames);
   const DecoderStats& st = decoder.stats();
   if (st.frames != frames.size() || st.bytes != stream.size() || st.bytes_skipped > st.bytes)
     std::abort();

@@ -93,7 +93,7 @@ std::vector<RawFrame> decode_in_random_chunks(Decoder& d, const std::vector<std:
     d.feed({s.data() + p, n}, out);
     p += n;
   }
-  d.finish();
+  d.finish(out);
   return out;
 }
 

@@ -149,7 +149,7 @@ TEST(Decoder, RejectsOutOfRangeFields) {
       Decoder d({Format::kThesis, en});
       std::vector<RawFrame> got;
       d.feed(encode_bytes(f, {Format::kThesis, en}), got);
-      d.finish();
+      d.finish(got);
       EXPECT_TRUE(got.empty());
     }
   }
@@ -188,4 +188,29 @@ TEST(DeviceCodec, QuantiseAndSaturate) {
   EXPECT_EQ(cable_to_adc(-5), 0);
   EXPECT_EQ(cable_to_adc(10), 366);
   EXPECT_EQ(cable_to_adc(500), 4095);
+}
+
+// Found by fuzz_decoder: a frame only the end of the stream confirms was counted in the stats but
+// dropped by finish(); now finish() delivers it, and every counted frame is delivered.
+TEST(Decoder, FinishDeliversWhatItCountsInEveryFormat) {
+  for (Format fmt : {Format::kThesis, Format::kArmtrack}) {
+    for (Encoding en : {Encoding::kAscii, Encoding::kBinary}) {
+      const WireFormat wire{fmt, en};
+      std::vector<std::uint8_t> stream;
+      for (std::uint32_t k = 0; k < 3; ++k) {
+        RawFrame f;
+        f.counter = k;
+        f.temp = {100, 100, 100};
+        f.gyro = {static_cast<std::int16_t>(k), 2, 3};
+        const auto bytes = encode_bytes(f, wire);
+        stream.insert(stream.end(), bytes.begin(), bytes.end());
+      }
+      Decoder d(wire);
+      std::vector<RawFrame> got;
+      d.feed(stream, got);
+      d.finish(got);
+      EXPECT_EQ(got.size(), d.stats().frames) << static_cast<int>(fmt) << static_cast<int>(en);
+      EXPECT_EQ(got.size(), 3u) << static_cast<int>(fmt) << static_cast<int>(en);
+    }
+  }
 }

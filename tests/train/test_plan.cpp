@@ -111,3 +111,10 @@ TEST(TrainingPlan, BadPlansNameTheField) {
 
 }  // namespace
 }  // namespace armtrack::train
+
+// Found by fuzz_config_json: a number too large for a double (nlohmann's out_of_range.406, not a
+// parse_error) escaped every JSON reader as an unexpected exception; now a one-line InputError.
+TEST(Plan, ANumberOutOfRangeIsAnInputError) {
+  const std::string text = R"({"exercises": [{"exercise": "reach", "repetitions": 9.5e643767}]})";
+  EXPECT_THROW((void)armtrack::train::parse_plan(text, "plan.json"), armtrack::InputError);
+}

@@ -80,6 +80,8 @@ Calibration from_json(const std::string& text, const std::string& src) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(src + ": byte " + std::to_string(e.byte) + ": not valid JSON");
+  } catch (const json::out_of_range&) {  // the parser's number overflow (fuzz_config_json)
+    throw InputError(src + ": not valid JSON (a number out of range)");
   }
   Calibration c;
   try {

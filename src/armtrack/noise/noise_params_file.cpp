@@ -53,6 +53,8 @@ ImuNoiseParams read_noise_params(const std::filesystem::path& path) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(src + ": byte " + std::to_string(e.byte) + ": not valid JSON");
+  } catch (const json::out_of_range&) {  // the parser's number overflow (fuzz_config_json)
+    throw InputError(src + ": not valid JSON (a number out of range)");
   }
   if (!j.is_object()) throw InputError(src + ": expected a JSON object");
   ImuNoiseParams p{triad(j, "gyro", src), triad(j, "accel", src)};

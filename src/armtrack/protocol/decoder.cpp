@@ -81,12 +81,13 @@ void Decoder::reset_counters() {
   next_seq_ = 0;
 }
 
-void Decoder::finish() {
-  std::vector<RawFrame> ignored;
-  process(true, ignored);
+std::size_t Decoder::finish(std::vector<RawFrame>& out) {
+  const std::size_t before = out.size();
+  process(true, out);
   skip(buf_.size());
   end_skip();
   buf_.clear();
+  return out.size() - before;
 }
 
 void Decoder::skip(std::size_t n) {

@@ -30,8 +30,10 @@ class Decoder {
   /// Returns the number of frames appended.
   std::size_t feed(std::span<const std::uint8_t> bytes, std::vector<RawFrame>& out);
 
-  /// End of the stream: counts what is left in the buffer (a truncated frame) as skipped.
-  void finish();
+  /// End of the stream: appends to `out` the frames only the end confirms (the last one, which no
+  /// further sync byte follows) and counts what is left in the buffer (a truncated frame) as
+  /// skipped. Returns the number of frames appended.
+  std::size_t finish(std::vector<RawFrame>& out);
   /// Forgets buffered bytes and the counter history (e.g. after the device was told to
   /// (re)start streaming); statistics are kept.
   void reset();

@@ -187,6 +187,8 @@ ImuErrorProfile ImuErrorProfile::from_json_text(const std::string& text,
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(source + ": offset " + std::to_string(e.byte) + ": not valid JSON");
+  } catch (const json::out_of_range&) {  // the parser's number overflow (fuzz_config_json)
+    throw InputError(source + ": not valid JSON (a number out of range)");
   }
   if (!j.is_object()) throw InputError(source + ": expected a JSON object");
   const Reader r{source};

@@ -171,6 +171,8 @@ TrainingPlan parse_plan(const std::string& text, const std::string& source) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     fail(source, "", "offset " + std::to_string(e.byte) + ": not valid JSON");
+  } catch (const json::out_of_range&) {  // the parser's number overflow (fuzz_config_json)
+    fail(source, "", "not valid JSON (a number out of range)");
   }
   if (!j.is_object()) fail(source, "", "expected a JSON object");
   TrainingPlan plan;
