@@ -20,15 +20,6 @@ using units::deg_to_rad;
 using units::rad_to_deg;
 using J = sim::ArmJoints;
 
-ImuSample imu(const sim::ImuReading& r, double t) {
-  ImuSample s;
-  s.t = t;
-  s.gyr = r.gyr;
-  s.acc = r.acc;
-  s.temp_c = r.temp_c;
-  return s;
-}
-
 /// The table-top start protocol, then 40 s of forearm movements with the elbow on the pivot:
 /// sweeps across the table, lifts, pronation, rests on the table.
 sim::ArmSessionParams table_top_params(std::uint64_t seed) {
@@ -68,7 +59,7 @@ TEST(ForearmTracker, ErrorFreeTableTopSessionKeepsThePivotAndTheHookToTheMillime
     for (std::size_t k = 0; k < s.sample_count(); ++k) {
       const double t = s.sample_time(k);
       const auto r = s.ideal_reading(k);
-      const ArmPose& p = tracker.update(imu(r.imu[1], t), r.cable_mm);
+      const ArmPose& p = tracker.update(sim::imu_sample(r.imu[1], t), r.cable_mm);
       EXPECT_EQ(p.mode, TrackingMode::kTableTop);
       if (p.calibration != CalibrationState::kTracking) continue;
       ++tracked;
@@ -104,7 +95,7 @@ TEST(ForearmTracker, ThesisErrorModelKeepsTheHookWithinACentimetre) {
   for (std::size_t k = 0; k < session->sample_count(); ++k) {
     const double t = session->sample_time(k);
     const sim::BoardReading r = sc.source().sample(t);
-    const ArmPose& p = tracker.update(imu(r.imu[0], t), r.cable_mm);
+    const ArmPose& p = tracker.update(sim::imu_sample(r.imu[0], t), r.cable_mm);
     if (p.calibration != CalibrationState::kTracking) continue;
     const sim::ArmTruth tr = session->truth(t);
     sum += (p.hook - tr.hook).squaredNorm();

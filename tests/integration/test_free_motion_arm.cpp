@@ -13,15 +13,6 @@
 namespace armtrack {
 namespace {
 
-ImuSample sample_of(const sim::ImuReading& r, double t) {
-  ImuSample s;
-  s.t = t;
-  s.gyr = r.gyr;
-  s.acc = r.acc;
-  s.temp_c = r.temp_c;
-  return s;
-}
-
 TEST(FreeMotionArm, CalibratesFromEverydayMovementAndTracksTheHookTip) {
   sim::ScenarioOptions o;
   o.seed = 1;
@@ -38,7 +29,7 @@ TEST(FreeMotionArm, CalibratesFromEverydayMovementAndTracksTheHookTip) {
   for (std::size_t k = 0; k < n; ++k) {
     const double t = sc.session->sample_time(k);
     const sim::BoardReading r = src.sample(t);
-    const ImuSample ua = sample_of(r.imu[0], t), fa = sample_of(r.imu[1], t);
+    const ImuSample ua = sim::imu_sample(r.imu[0], t), fa = sim::imu_sample(r.imu[1], t);
     const arm::ArmPose& p = tracker.update(ua, fa, r.cable_mm);
     tracking[k] = p.calibration == arm::CalibrationState::kTracking;
     if (!tracking[k]) {
@@ -92,7 +83,7 @@ TEST(FreeMotionArm, NoMotionNeverCalibrates) {
   const sim::BoardReading r = sc.scenario->source().sample(0.0);
   for (int k = 0; k < 6000; ++k) {
     const double t = k / 96.0;
-    const ImuSample ua = sample_of(r.imu[0], t), fa = sample_of(r.imu[1], t);
+    const ImuSample ua = sim::imu_sample(r.imu[0], t), fa = sim::imu_sample(r.imu[1], t);
     const arm::ArmPose& p = tracker.update(ua, fa, r.cable_mm);
     ASSERT_NE(p.calibration, arm::CalibrationState::kTracking);
   }

@@ -16,12 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-train::WorkspaceMode mode_of(const std::string& name) {
-  return name == train::workspace_mode_name(train::WorkspaceMode::kTableTop)
-             ? train::WorkspaceMode::kTableTop
-             : train::WorkspaceMode::kFreeSpace;
-}
-
 /// A live session: the poses of its window (log_from_s, log_to_s] into a fresh engine, each
 /// control applied after the pose it followed live.
 std::vector<train::TrialResult> replay_atlog(const store::SessionRecord& s,
@@ -29,7 +23,7 @@ std::vector<train::TrialResult> replay_atlog(const store::SessionRecord& s,
   const std::string where = "session " + std::to_string(s.id);
   const arm::ArmConfig config = arm::parse_arm_config(s.arm_config_json, where + " arm config");
   train::TrainingEngine engine(train::parse_plan(s.plan_json, where + " plan"),
-                               train::workspace_from_config(config, mode_of(s.workspace_mode)),
+                               train::workspace_from_config(config, s.workspace()),
                                s.seed);
   std::size_t next_control = 0;
   auto apply_controls_before = [&](double t) {
@@ -47,8 +41,7 @@ std::vector<train::TrialResult> replay_atlog(const store::SessionRecord& s,
   };
   live::replay_raw_log(s.raw_log, config, [&](const live::LiveFrame& f) {
     const double t = f.pose.t;
-    if (!std::isnan(s.log_from_s) && !(t > s.log_from_s)) return;
-    if (!std::isnan(s.log_to_s) && t > s.log_to_s) return;
+    if (!s.holds_pose_at(t)) return;
     apply_controls_before(t);
     engine.update(f.pose);
   });

@@ -13,5 +13,7 @@ std::string read_text_file(const std::filesystem::path& path,
 
 /// Current UTC time formatted with strftime's `format` (e.g. "%Y-%m-%d").
 std::string utc_now(const char* format);
+/// Current UTC time as ISO 8601 to the second ("2026-12-22T04:05:09Z"), as the store keeps it.
+inline std::string utc_timestamp() { return utc_now("%Y-%m-%dT%H:%M:%SZ"); }
 
 }  // namespace armtrack

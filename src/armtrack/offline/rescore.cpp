@@ -42,14 +42,10 @@ TrainingSection parse_training_section(const std::string& arm_json, const std::s
     out.seed = t["seed"].get<std::uint64_t>();
   }
   if (t.contains("mode")) {
-    const std::string m = t["mode"].is_string() ? t["mode"].get<std::string>() : "";
-    if (m == workspace_mode_name(train::WorkspaceMode::kFreeSpace)) {
-      out.mode = train::WorkspaceMode::kFreeSpace;
-    } else if (m == workspace_mode_name(train::WorkspaceMode::kTableTop)) {
-      out.mode = train::WorkspaceMode::kTableTop;
-    } else {
-      throw InputError(source + ": training.mode: must be \"free_space\" or \"table_top\"");
-    }
+    const auto mode = train::workspace_mode_from_name(
+        t["mode"].is_string() ? t["mode"].get<std::string>() : std::string());
+    if (!mode) throw InputError(source + ": training.mode: must be \"free_space\" or \"table_top\"");
+    out.mode = *mode;
   }
   return out;
 }

@@ -36,17 +36,10 @@ SessionReplay replay_session(const store::SessionRecord& s) {
     out.rate_hz = config.rate_hz;
     out.upper_arm_length_m = config.upper_arm.length_m;
     out.forearm_length_m = config.forearm.length_m;
-    const bool table_top =
-        s.workspace_mode == train::workspace_mode_name(train::WorkspaceMode::kTableTop);
-    out.workspace = train::workspace_from_config(
-                        config, table_top ? train::WorkspaceMode::kTableTop
-                                          : train::WorkspaceMode::kFreeSpace)
-                        .to_json();
+    out.workspace = train::workspace_from_config(config, s.workspace()).to_json();
     std::uint64_t seq = 0;
     live::replay_raw_log(s.raw_log, config, [&](const live::LiveFrame& f) {
-      const double t = f.pose.t;
-      if (!std::isnan(s.log_from_s) && !(t > s.log_from_s)) return;
-      if (!std::isnan(s.log_to_s) && t > s.log_to_s) return;
+      if (!s.holds_pose_at(f.pose.t)) return;
       live::LiveFrame& g = out.frames.emplace_back(f);
       g.seq = seq++;
       g.received = {};  // no host latency in a replay

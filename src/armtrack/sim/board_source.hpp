@@ -5,6 +5,7 @@
 #include <array>
 
 #include "armtrack/core/rotation.hpp"
+#include "armtrack/core/sample.hpp"
 
 namespace armtrack::sim {
 
@@ -19,6 +20,16 @@ struct ImuReading {
   Vec3 acc = Vec3::Zero();  ///< specific force, m/s² (+9.81 on an up axis)
   double temp_c = 25.0;     ///< die temperature, °C
 };
+
+/// `r` as the sample a recording holds at time `t`, s.
+inline ImuSample imu_sample(const ImuReading& r, double t) {
+  ImuSample s;
+  s.t = t;
+  s.gyr = r.gyr;
+  s.acc = r.acc;
+  s.temp_c = r.temp_c;
+  return s;
+}
 
 /// All sensors of a board at one instant.
 struct BoardReading {

@@ -12,10 +12,6 @@
 namespace armtrack::store {
 namespace {
 
-std::string now_utc() {
-  return utc_now("%Y-%m-%dT%H:%M:%SZ");
-}
-
 Value text_or_null(const std::string& s) {
   return s.empty() ? Value{} : Value{s};
 }
@@ -71,7 +67,7 @@ std::string SessionStore::add_token(const std::string& role, const std::string& 
   db_->exec(
       "INSERT INTO access_tokens (role, label, patient_id, token_sha256, created_at) "
       "VALUES (?, ?, ?, ?, ?)",
-      {role, label, pid, sha256_hex(token), now_utc()});
+      {role, label, pid, sha256_hex(token), utc_timestamp()});
   tx.commit();
   return token;
 }
@@ -89,7 +85,7 @@ void SessionStore::revoke_token(const std::string& label) {
   if (rows.empty()) throw InputError("no token labelled '" + label + "'");
   if (!rows[0].is_null(0))
     throw InputError("the token '" + label + "' was revoked already (" + rows[0].text(0) + ")");
-  db_->exec("UPDATE access_tokens SET revoked_at = ? WHERE label = ?", {now_utc(), label});
+  db_->exec("UPDATE access_tokens SET revoked_at = ? WHERE label = ?", {utc_timestamp(), label});
   tx.commit();
 }
 
@@ -106,7 +102,7 @@ void SessionStore::audit(const AuditEntry& e) {
   db_->exec(
       "INSERT INTO audit_log (at, actor_label, actor_role, action, patient_code, detail) "
       "VALUES (?, ?, ?, ?, ?, ?)",
-      {e.at.empty() ? now_utc() : e.at, e.actor_label, e.actor_role, e.action,
+      {e.at.empty() ? utc_timestamp() : e.at, e.actor_label, e.actor_role, e.action,
        text_or_null(e.patient), text_or_null(e.detail)});
 }
 
@@ -135,7 +131,7 @@ std::int64_t SessionStore::prescribe_plan(const std::string& patient, const std:
   const auto rows = db_->query(
       "INSERT INTO prescribed_plans (patient_id, plan_json, author, created_at) "
       "VALUES (?, ?, ?, ?) RETURNING id",
-      {pid, plan_json, author, now_utc()});
+      {pid, plan_json, author, utc_timestamp()});
   tx.commit();
   return rows.at(0).integer(0);
 }

@@ -239,7 +239,7 @@ int migrate(Database& db, const std::vector<Migration>& migrations) {
     if (m.version <= current) continue;
     db.execute_script(migration_sql(m, db.dialect()));
     db.exec("INSERT INTO schema_version (version, applied_at) VALUES (?, ?)",
-            {std::int64_t{m.version}, utc_now("%Y-%m-%dT%H:%M:%SZ")});
+            {std::int64_t{m.version}, utc_timestamp()});
   }
   tx.commit();
   return std::max(current, known);

@@ -21,10 +21,6 @@ using train::TrialResult;
 const std::vector<train::MetricColumn>& kMetrics = train::metric_columns();
 const std::size_t kTrialColumns = 9 + kMetrics.size();
 
-std::string now_utc() {
-  return utc_now("%Y-%m-%dT%H:%M:%SZ");
-}
-
 Value text_or_null(const std::string& s) {
   return s.empty() ? Value{} : Value{s};
 }
@@ -195,7 +191,7 @@ void SessionStore::add_patient(Patient p) {
     if (!std::isnan(len) && !(len > 0.05 && len < 1.0))
       throw UsageError("arm lengths are in metres and must be in 0.05..1 (got " +
                        std::to_string(len) + ")");
-  if (p.created_at.empty()) p.created_at = now_utc();
+  if (p.created_at.empty()) p.created_at = utc_timestamp();
   Transaction tx(*db_);
   if (!db_->query("SELECT 1 FROM patients WHERE code = ?", {p.code}).empty())
     throw InputError("patient '" + p.code + "' exists already");
@@ -245,7 +241,7 @@ std::int64_t SessionStore::begin_session(const NewSession& s) {
       "INSERT INTO sessions (patient_id, source, status, started_at, plan_json, seed, "
       "workspace_mode, arm_config_json, raw_log, raw_log_format, live_session, log_from_s, "
       "calibration) VALUES (?, ?, 'running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id",
-      {patient, s.source, s.started_at.empty() ? now_utc() : s.started_at, s.plan_json,
+      {patient, s.source, s.started_at.empty() ? utc_timestamp() : s.started_at, s.plan_json,
        static_cast<std::int64_t>(s.seed), s.workspace_mode, s.arm_config_json, s.raw_log.string(),
        std::string(log_format_name(s.log_format)), std::int64_t{s.live_session}, s.log_from_s,
        text_or_null(s.calibration)});
@@ -302,7 +298,7 @@ void SessionStore::end_session(std::int64_t session, const std::string& status, 
     throw UsageError("a session ends complete, stopped or restarted (got '" + status + "')");
   db_->exec(
       "UPDATE sessions SET status = ?, ended_at = ?, log_to_s = ?, raw_log_sha256 = ? WHERE id = ?",
-      {status, now_utc(), log_to_s, text_or_null(sha256), session});
+      {status, utc_timestamp(), log_to_s, text_or_null(sha256), session});
 }
 
 void SessionStore::set_raw_log_sha256(std::int64_t session, const std::string& sha256) {
@@ -370,7 +366,7 @@ std::int64_t SessionStore::add_note(const std::string& patient, const std::strin
   const auto rows = db_->query(
       "INSERT INTO notes (patient_id, session_id, author, created_at, text) VALUES (?, ?, ?, ?, ?) "
       "RETURNING id",
-      {pid, session ? Value{*session} : Value{}, author, now_utc(), text});
+      {pid, session ? Value{*session} : Value{}, author, utc_timestamp(), text});
   tx.commit();
   return rows.at(0).integer(0);
 }

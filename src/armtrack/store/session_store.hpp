@@ -5,6 +5,7 @@
 // trial is committed as it ends). Errors: InputError with one line.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -15,6 +16,7 @@
 
 #include "armtrack/store/database.hpp"
 #include "armtrack/train/trial_result.hpp"
+#include "armtrack/train/workspace.hpp"
 
 namespace armtrack::store {
 
@@ -64,6 +66,15 @@ struct SessionRecord : NewSession {
   std::string notes;
   int trials = 0;
   int successes = 0;
+
+  /// True for a pose at `t` (s of its raw log) inside the session's window (log_from_s, log_to_s].
+  bool holds_pose_at(double t) const {
+    return (std::isnan(log_from_s) || t > log_from_s) && (std::isnan(log_to_s) || t <= log_to_s);
+  }
+  /// The workspace the session trained in (free space unless it recorded "table_top").
+  train::WorkspaceMode workspace() const {
+    return train::workspace_mode_from_name(workspace_mode).value_or(train::WorkspaceMode::kFreeSpace);
+  }
 };
 
 /// A patient control during a live session, applied after the pose at `after_s` (NaN: before

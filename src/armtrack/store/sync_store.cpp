@@ -6,10 +6,6 @@
 namespace armtrack::store {
 namespace {
 
-std::string now_utc() {
-  return utc_now("%Y-%m-%dT%H:%M:%SZ");
-}
-
 const char* const kStateSelect =
     "SELECT session_id, remote, status, bytes_acked, attempts, last_error, updated_at, acked_at, "
     "remote_session FROM sync_state ";
@@ -64,7 +60,7 @@ std::vector<SyncState> SyncStore::states(const std::string& remote) {
 // One statement for both dialects: INSERT … ON CONFLICT … DO UPDATE (SQLite ≥ 3.24, PostgreSQL).
 void SyncStore::upsert(std::int64_t session, const std::string& remote, const std::string& sql_set,
                        const std::vector<Value>& values) {
-  std::vector<Value> params{session, remote, now_utc()};
+  std::vector<Value> params{session, remote, utc_timestamp()};
   params.insert(params.end(), values.begin(), values.end());
   params.insert(params.end(), values.begin(), values.end());
   db_.exec(
@@ -97,7 +93,7 @@ void SyncStore::record_done(std::int64_t session, const std::string& remote,
                             std::int64_t remote_session, std::int64_t bytes) {
   const SyncState s = state(session, remote);
   upsert(session, remote, "?, ?, ?, NULL, ?, ?",
-         {std::string("done"), bytes, std::int64_t{s.attempts}, now_utc(), remote_session});
+         {std::string("done"), bytes, std::int64_t{s.attempts}, utc_timestamp(), remote_session});
 }
 
 std::optional<ReceivedSession> SyncStore::find_received(const std::string& patient,
@@ -132,7 +128,7 @@ std::int64_t SyncStore::import_session(const SessionRecord& s,
       "INSERT INTO received_sessions (session_id, patient_id, origin_key, raw_log_sha256, "
       "raw_log_bytes, received_at, received_from) SELECT ?, id, ?, ?, ?, ?, ? FROM patients "
       "WHERE code = ?",
-      {id, origin_key, s.raw_log_sha256, raw_log_bytes, now_utc(), received_from, s.patient});
+      {id, origin_key, s.raw_log_sha256, raw_log_bytes, utc_timestamp(), received_from, s.patient});
   tx.commit();
   return id;
 }
@@ -153,7 +149,7 @@ std::pair<std::int64_t, bool> SyncStore::receive_plan(const PrescribedPlan& plan
       "INSERT INTO prescribed_plans (patient_id, plan_json, author, created_at, clinic_remote, "
       "clinic_plan_id) VALUES (?, ?, ?, ?, ?, ?) RETURNING id",
       {patient_id, plan.plan_json, plan.author,
-       plan.created_at.empty() ? now_utc() : plan.created_at, remote, plan.id});
+       plan.created_at.empty() ? utc_timestamp() : plan.created_at, remote, plan.id});
   tx.commit();
   return {rows.at(0).integer(0), true};
 }
@@ -182,7 +178,7 @@ void SyncStore::mark_plan_delivered(const std::string& patient, std::int64_t pla
   db_.exec(
       "UPDATE prescribed_plans SET delivered_at = ? WHERE patient_id = ? AND id <= ? AND "
       "delivered_at IS NULL AND clinic_plan_id IS NULL",
-      {now_utc(), rows[0].integer(0), plan});
+      {utc_timestamp(), rows[0].integer(0), plan});
   tx.commit();
 }
 

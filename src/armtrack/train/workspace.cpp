@@ -104,4 +104,10 @@ std::string_view workspace_mode_name(WorkspaceMode mode) {
   return mode == WorkspaceMode::kTableTop ? "table_top" : "free_space";
 }
 
+std::optional<WorkspaceMode> workspace_mode_from_name(std::string_view name) {
+  for (WorkspaceMode m : {WorkspaceMode::kFreeSpace, WorkspaceMode::kTableTop})
+    if (name == workspace_mode_name(m)) return m;
+  return std::nullopt;
+}
+
 }  // namespace armtrack::train

@@ -82,5 +82,7 @@ class Workspace {
 Workspace workspace_from_config(const arm::ArmConfig& config, WorkspaceMode mode);
 
 std::string_view workspace_mode_name(WorkspaceMode mode);
+/// The mode workspace_mode_name() names; empty for any other text.
+std::optional<WorkspaceMode> workspace_mode_from_name(std::string_view name);
 
 }  // namespace armtrack::train
