@@ -105,6 +105,8 @@ void stop_demo(Demo& d) {
 
 struct ProcSample {
   double rss_mb = 0;
+  double anon_mb = 0;  ///< RssAnon: heap, stacks, anonymous mappings
+  double file_mb = 0;  ///< RssFile: pages of the binary, libraries and mapped files
   int fds = 0;
   double cpu_s = 0;
 };
@@ -114,11 +116,14 @@ ProcSample sample_proc(pid_t pid) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
   std::string key;
   while (status >> key) {
-    if (key == "VmRSS:") {
+    double* field = key == "VmRSS:"     ? &s.rss_mb
+                    : key == "RssAnon:" ? &s.anon_mb
+                    : key == "RssFile:" ? &s.file_mb
+                                        : nullptr;
+    if (field) {
       double kb = 0;
       status >> kb;
-      s.rss_mb = kb / 1024.0;
-      break;
+      *field = kb / 1024.0;
     }
     std::getline(status, key);
   }
@@ -612,8 +617,9 @@ int run_soak(const std::string& exe, double seconds, int n, const std::string& e
   while (seconds_since(t0) < seconds) {
     samples.emplace_back(seconds_since(t0), sample_proc(demo.pid));
     // The trace as it goes (a run cut short still shows its figures).
-    std::fprintf(stderr, "soak t %.0f s: RSS %.1f MB, fds %d\n", samples.back().first,
-                 samples.back().second.rss_mb, samples.back().second.fds);
+    const ProcSample& last = samples.back().second;
+    std::fprintf(stderr, "soak t %.0f s: RSS %.1f MB (anonymous %.2f, file %.2f), fds %d\n",
+                 samples.back().first, last.rss_mb, last.anon_mb, last.file_mb, last.fds);
     std::this_thread::sleep_for(10s);
   }
   samples.emplace_back(seconds_since(t0), sample_proc(demo.pid));
@@ -628,6 +634,10 @@ int run_soak(const std::string& exe, double seconds, int n, const std::string& e
     fd_max = std::max(fd_max, s.fds);
   }
   print_viewers("viewers", summarise(viewers));
+  const ProcSample& first = samples.front().second;
+  const ProcSample& last = samples.back().second;
+  std::printf("soak: anonymous memory first %.2f, last %.2f MB; file-backed first %.2f, last %.2f MB\n",
+              first.anon_mb, last.anon_mb, first.file_mb, last.file_mb);
   std::printf("soak %.0f s after 60 s warm-up, %zu samples: RSS first %.1f, last %.1f, min %.1f, "
               "max %.1f MB (spread %.1f %%); fds first %d, last %d, min %d, max %d; CPU %.1f %% of "
               "one core; load average %.1f\n",
