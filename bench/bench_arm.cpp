@@ -4,6 +4,10 @@
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
 //   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
 //                                              per block after the calibration became confident)
+//   bench_arm --cable-model foreign ...   (the cable through sim::ForeignCableModel, parameters
+//                                          drawn per seed, instead of the CS109AV model)
+//   bench_arm --cable [--cable-model own|foreign] [--cable-pattern session|foreign] [--seeds N]
+//                                         (hook opening alone: cable model + HookOpening, no IMUs)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -27,10 +31,12 @@
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/arm/forearm_tracker.hpp"
 #include "armtrack/arm/free_motion_elbow.hpp"
+#include "armtrack/arm/hook_opening.hpp"
 #include "armtrack/arm/strapdown.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
+#include "armtrack/sim/cable_foreign.hpp"
 #include "armtrack/sim/cable_sensor.hpp"
 #include "armtrack/sim/hinge_chain.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
@@ -57,6 +63,7 @@ bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: th
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
+bool g_foreign_cable = false;   // --cable-model foreign: the cable through sim::ForeignCableModel
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -127,7 +134,137 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     const double counts = std::round(sim::cable_counts_exact(r.cable_mm) + adc_noise(rng));
     d.cable[k] = errors ? sim::cable_mm_from_counts(counts) : r.cable_mm;
   }
+  if (g_foreign_cable && errors) {
+    sim::ForeignCableModel cable(sim::ForeignCableParams::draw(seed), seed);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = d.session->sample_time(k);
+      d.cable[k] = cable.reading_mm(t, d.session->truth(t).cable_mm);
+    }
+  }
   return d;
+}
+
+// ---- hook opening alone (--cable): the cable models and HookOpening, no IMUs, no tracker -------
+
+/// One session's cable: the reading the tracker gets and the true hook opening, per sample; the
+/// 60-s windows scored (the exercise blocks of a rehab session, or all of a foreign pattern).
+struct CableSession {
+  std::vector<double> reading, truth;
+  std::vector<std::pair<std::size_t, std::size_t>> blocks;
+  double rate_hz = kDefaultRateHz;
+  double hook_per_cable = 2.22;
+};
+
+CableSession cable_session(std::uint64_t seed, int blocks, bool foreign_model, bool foreign_pattern) {
+  CableSession c;
+  std::vector<double> pull;
+  if (foreign_pattern) {
+    const std::vector<double> hook = sim::foreign_hook_pattern(seed, 60.0 * blocks, c.rate_hz);
+    for (std::size_t k = 0; k < hook.size(); ++k) {
+      c.truth.push_back(hook[k]);
+      pull.push_back(hook[k] / c.hook_per_cable);
+    }
+    const std::size_t per = static_cast<std::size_t>(60.0 * c.rate_hz);
+    for (std::size_t k = 0; k + per <= hook.size(); k += per) c.blocks.emplace_back(k, k + per);
+  } else {
+    sim::ScenarioOptions o;
+    o.seed = seed;
+    sim::ArmSessionParams p = g_free_motion ? sim::free_motion_session_params() : sim::ArmSessionParams{};
+    p.blocks = blocks;
+    const auto sc = sim::make_arm_session_scenario(p, o);
+    c.rate_hz = sc.session->params().rate_hz;
+    c.hook_per_cable = p.hook_per_cable;
+    const auto time = [&](std::size_t k) { return sc.session->sample_time(k); };
+    for (std::size_t k = 0; k < sc.session->sample_count(); ++k) {
+      const sim::ArmTruth tr = sc.session->truth(time(k));
+      c.truth.push_back(tr.hook_open_mm);
+      pull.push_back(tr.cable_mm);
+    }
+    for (const sim::ArmBlock& b : sc.session->blocks()) {
+      if (!b.exercise) continue;
+      c.blocks.emplace_back(static_cast<std::size_t>(std::ceil(b.t0 * c.rate_hz)),
+                            std::min(pull.size(), static_cast<std::size_t>(std::ceil(b.t1 * c.rate_hz))));
+    }
+  }
+  if (foreign_model) {
+    sim::ForeignCableModel m(sim::ForeignCableParams::draw(seed), seed);
+    for (std::size_t k = 0; k < pull.size(); ++k)
+      c.reading.push_back(m.reading_mm(static_cast<double>(k) / c.rate_hz, pull[k]));
+  } else {
+    // What generate() feeds the tracker: MotionScenario's CS109AV magnet model, the 12-bit ADC.
+    sim::CableSensorParams cp;
+    cp.hook_per_cable = c.hook_per_cable;
+    sim::CableSensorModel m(cp, seed);
+    std::mt19937_64 rng(seed ^ 0xC0FFEEull);
+    std::normal_distribution<double> adc_noise(0.0, cp.noise_counts);
+    for (double x : pull) {
+      const double magnet = m.magnet_mm(x);
+      c.reading.push_back(sim::cable_mm_from_counts(
+          std::round(sim::cable_counts_exact(magnet) + adc_noise(rng))));
+    }
+  }
+  return c;
+}
+
+struct CableScore {
+  double block_rms = 0, session_rms = 0, max_abs = 0, closed_rms = 0, open_rms = 0;
+  double false_open_s = 0, false_closed_s = 0;  // truth closed read > 1 mm; truth > 2 mm read 0
+};
+
+CableScore score_cable(const CableSession& c) {
+  arm::HookOpening hook(arm::HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz);
+  std::vector<double> est(c.reading.size());
+  for (std::size_t k = 0; k < est.size(); ++k) est[k] = hook.update(c.reading[k]);
+  CableScore s;
+  double all = 0, closed = 0, open = 0, n_closed = 0, n_open = 0, n = 0;
+  for (const auto& [b0, b1] : c.blocks) {
+    double sum = 0;
+    for (std::size_t k = b0; k < b1; ++k) {
+      const double e = est[k] - c.truth[k];
+      sum += e * e;
+      s.max_abs = std::max(s.max_abs, std::abs(e));
+      (c.truth[k] > 0 ? open : closed) += e * e;
+      (c.truth[k] > 0 ? n_open : n_closed) += 1;
+      if (c.truth[k] == 0 && est[k] > 1.0) s.false_open_s += 1 / c.rate_hz;
+      if (c.truth[k] > 2.0 && est[k] == 0) s.false_closed_s += 1 / c.rate_hz;
+    }
+    all += sum;
+    n += static_cast<double>(b1 - b0);
+    s.block_rms += std::sqrt(sum / static_cast<double>(b1 - b0)) / static_cast<double>(c.blocks.size());
+  }
+  s.session_rms = std::sqrt(all / n);
+  s.closed_rms = n_closed > 0 ? std::sqrt(closed / n_closed) : 0;
+  s.open_rms = n_open > 0 ? std::sqrt(open / n_open) : 0;
+  return s;
+}
+
+int cable_accuracy(int seeds, std::uint64_t first, int blocks, bool foreign_pattern, bool verbose) {
+  std::printf("cable model %s, opening pattern %s, HookOpening alone; RMS over each 60-s block\n",
+              g_foreign_cable ? "foreign (ForeignCableParams::draw(seed))" : "own (CS109AV)",
+              foreign_pattern ? "foreign (foreign_hook_pattern)" : "rehab session");
+  std::printf("seed  block-mean  session  closed  open   max    false-open  false-closed\n");
+  CableScore mean;
+  double worst = 0;
+  for (int i = 0; i < seeds; ++i) {
+    const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+    const CableScore s = score_cable(cable_session(seed, blocks, g_foreign_cable, foreign_pattern));
+    std::printf("%4llu  %7.3f mm %7.3f  %6.3f %6.3f %6.2f  %6.1f s  %6.1f s\n",
+                static_cast<unsigned long long>(seed), s.block_rms, s.session_rms, s.closed_rms,
+                s.open_rms, s.max_abs, s.false_open_s, s.false_closed_s);
+    if (verbose && g_foreign_cable)
+      std::printf("      %s\n", sim::ForeignCableParams::draw(seed).summary().c_str());
+    const double sn = static_cast<double>(seeds);
+    mean.block_rms += s.block_rms / sn;
+    mean.session_rms += s.session_rms / sn;
+    mean.closed_rms += s.closed_rms / sn;
+    mean.open_rms += s.open_rms / sn;
+    worst = std::max(worst, s.session_rms);
+  }
+  std::printf("\n| hook opening, %d seeds (%llu..) | mean of block RMS %.3f mm | mean session RMS "
+              "%.3f mm | worst session %.3f mm | closed %.3f / open %.3f mm |\n",
+              seeds, static_cast<unsigned long long>(first), mean.block_rms, mean.session_rms,
+              worst, mean.closed_rms, mean.open_rms);
+  return 0;
 }
 
 struct BlockScore {
@@ -501,7 +638,7 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
 int accuracy(int argc, char** argv) {
   int seeds = 10, blocks = 4;
   std::uint64_t first = 1;
-  bool errors = true, verbose = false, trace = false;
+  bool errors = true, verbose = false, trace = false, cable_only = false, foreign_pattern = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seeds" && i + 1 < argc)
@@ -520,6 +657,14 @@ int accuracy(int argc, char** argv) {
       g_split = true;
     else if (a == "--free-motion")
       g_free_motion = true;
+    else if (a == "--cable")
+      cable_only = true;
+    else if (a == "--cable-model" && i + 1 < argc &&
+             (std::strcmp(argv[i + 1], "own") == 0 || std::strcmp(argv[i + 1], "foreign") == 0))
+      g_foreign_cable = std::strcmp(argv[++i], "foreign") == 0;
+    else if (a == "--cable-pattern" && i + 1 < argc &&
+             (std::strcmp(argv[i + 1], "session") == 0 || std::strcmp(argv[i + 1], "foreign") == 0))
+      foreign_pattern = std::strcmp(argv[++i], "foreign") == 0;
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
       ++i;
     else if (a == "--set" && i + 1 < argc && set_param(argv[i + 1]))
@@ -527,10 +672,12 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion]\n");
+                   "[--verbose] [--trace] [--set param=value] [--free-motion] "
+                   "[--cable-model own|foreign] [--cable [--cable-pattern session|foreign]]\n");
       return 2;
     }
   }
+  if (cable_only) return cable_accuracy(seeds, first, blocks, foreign_pattern, verbose);
   if (g_free_motion) return free_motion_accuracy(seeds, first, blocks, errors, verbose);
   std::vector<BlockScore> all;
   for (int i = 0; i < seeds; ++i) {
