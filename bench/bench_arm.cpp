@@ -214,7 +214,12 @@ struct CableScore {
 CableScore score_cable(const CableSession& c) {
   arm::HookOpening hook(arm::HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz);
   std::vector<double> est(c.reading.size());
-  for (std::size_t k = 0; k < est.size(); ++k) est[k] = hook.update(c.reading[k]);
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    est[k] = hook.update(c.reading[k]);
+    if (std::getenv("CABLE_TRACE") && std::abs(est[k] - c.truth[k]) > std::atof(std::getenv("CABLE_TRACE")))
+      std::printf("  %8.2f s truth %6.2f est %6.2f reading %8.3f zero %8.3f %s noise %.3f\n", k / c.rate_hz,
+                  c.truth[k], est[k], c.reading[k], hook.zero_mm(), hook.closed() ? "closed" : "open", hook.noise_mm());
+  }
   CableScore s;
   double all = 0, closed = 0, open = 0, n_closed = 0, n_open = 0, n = 0;
   for (const auto& [b0, b1] : c.blocks) {

@@ -5,39 +5,41 @@
 namespace armtrack::arm {
 
 HookOpening::HookOpening(const HookOpeningParams& params, double rate_hz)
-    : p_(params), rate_hz_(rate_hz) {}
+    : p_(params), rate_hz_(rate_hz > 0 && std::isfinite(rate_hz) ? rate_hz : 100.0) {}
 
 void HookOpening::reset() {
-  zero_ = NAN;
-  dir_ = 0;
-  closed_ = true;
-  open_mm_ = 0.0;
-  settle_min_ = INFINITY;
-  settle_max_ = -INFINITY;
-  settle_sum_ = 0.0;
-  settle_n_ = 0;
+  *this = HookOpening(p_, rate_hz_);
 }
 
-double HookOpening::update(double cable_mm) {
-  if (!std::isfinite(cable_mm)) return open_mm_;
-  if (!std::isfinite(zero_)) zero_ = cable_mm;  // the session starts with the hook closed
-  const double d = cable_mm - zero_;
-  if (dir_ == 0 && std::abs(d) > p_.open_detect_mm) dir_ = d > 0 ? 1 : -1;
-  const double pull = dir_ == 0 ? std::abs(d) : dir_ * d;
-  const bool in_band = pull < p_.closed_band_mm;
+bool HookOpening::glitch(double x) {
+  if (!std::isfinite(x1_)) return false;
+  const double predicted = std::isfinite(x2_) ? 2.0 * x1_ - x2_ : x1_;
+  const bool beyond_stroke = std::isfinite(zero_) && std::abs(x - zero_) > p_.max_cable_mm;
+  if (beyond_stroke || (std::abs(x - predicted) > p_.glitch_mm && glitch_run_ < p_.glitch_samples)) {
+    ++glitch_run_;
+    return true;
+  }
+  if (glitch_run_ > 0) x2_ = NAN;  // a new level after a step: no slope across it
+  glitch_run_ = 0;
+  return false;
+}
 
-  // Re-zero once the reading has settled in the band: that is the new rest point.
-  if (in_band) {
-    settle_min_ = std::min(settle_min_, cable_mm);
-    settle_max_ = std::max(settle_max_, cable_mm);
-    settle_sum_ += cable_mm;
+void HookOpening::settle(double x) {
+  const double pull = dir_ == 0 ? std::abs(filtered_ - zero_) : dir_ * (filtered_ - zero_);
+  // "Still" allows for the reading's own noise and quantisation steps.
+  const double span = p_.settle_span_mm + 2.5 * noise_;
+  if (pull < p_.closed_band_mm) {
+    settle_min_ = std::min(settle_min_, x);
+    settle_max_ = std::max(settle_max_, x);
+    settle_sum_ += x;
     ++settle_n_;
-    if (settle_max_ - settle_min_ > p_.settle_span_mm) {
-      settle_min_ = settle_max_ = settle_sum_ = cable_mm;
+    if (settle_max_ - settle_min_ > span) {
+      settle_min_ = settle_max_ = x;
+      settle_sum_ = x;
       settle_n_ = 1;
     }
     if (settle_n_ >= static_cast<long>(p_.settle_s * rate_hz_)) {
-      zero_ = settle_sum_ / static_cast<double>(settle_n_);
+      zero_ = settle_sum_ / static_cast<double>(settle_n_);  // the new rest point
       closed_ = true;
     }
   } else {
@@ -46,9 +48,29 @@ double HookOpening::update(double cable_mm) {
     settle_sum_ = 0.0;
     settle_n_ = 0;
   }
-  if (closed_ && std::abs(cable_mm - zero_) > p_.settle_span_mm) closed_ = false;
-  const double pull_now = dir_ == 0 ? std::abs(cable_mm - zero_) : dir_ * (cable_mm - zero_);
-  open_mm_ = closed_ ? 0.0 : p_.hook_per_cable * std::max(0.0, pull_now);
+}
+
+double HookOpening::update(double cable_mm) {
+  if (!std::isfinite(cable_mm) || glitch(cable_mm)) return open_mm_;
+  const double x = cable_mm;
+  if (!std::isfinite(zero_)) zero_ = filtered_ = x;  // the session starts with the hook closed
+  if (std::isfinite(x2_)) {
+    // Clipped so that the fast accelerations of a grasp barely count, loosely enough that the
+    // estimate still grows to a large noise within a few time constants.
+    const double a = 1.0 - std::exp(-1.0 / (p_.noise_tau_s * rate_hz_));
+    const double d2 = std::abs(x - 2.0 * x1_ + x2_);
+    noise_ += a * (std::min({d2, 3.0 * noise_ + 0.05, 1.0}) - noise_);
+  }
+  x2_ = x1_;
+  x1_ = x;
+  filtered_ += (1.0 - std::exp(-1.0 / (0.1 * rate_hz_))) * (x - filtered_);
+
+  const double d = x - zero_;
+  if (dir_ == 0 && std::abs(d) > p_.open_detect_mm) dir_ = d > 0 ? 1 : -1;
+  settle(x);
+  const double pull_now = dir_ == 0 ? std::abs(x - zero_) : dir_ * (x - zero_);
+  if (closed_ && pull_now > p_.settle_span_mm + 1.5 * noise_) closed_ = false;
+  open_mm_ = closed_ ? 0.0 : p_.hook_per_cable * std::clamp(pull_now, 0.0, p_.max_cable_mm);
   return open_mm_;
 }
 

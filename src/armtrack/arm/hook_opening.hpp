@@ -10,8 +10,14 @@ struct HookOpeningParams {
   double hook_per_cable = 2.22;  ///< r_hook / r_cable
   double closed_band_mm = 2.0;   ///< cable within this of the rest point = hook closed, mm
   double settle_s = 0.3;         ///< still this long inside the band before re-zeroing, s
-  double settle_span_mm = 0.15;  ///< "still": the reading moves less than this, mm
+  double settle_span_mm = 0.15;  ///< "still": the reading moves less than this (+ its noise), mm
   double open_detect_mm = 4.0;   ///< a first excursion this large sets the pull direction, mm
+  /// A reading this far (mm) from the straight-line prediction of the last two is a glitch: held,
+  /// for at most `glitch_samples` samples in a row (then the new level is taken).
+  double glitch_mm = 4.0;
+  int glitch_samples = 2;
+  double max_cable_mm = 110.0;  ///< a pull beyond this (the sensor's stroke) is no reading, mm
+  double noise_tau_s = 3.0;     ///< time constant of the reading-noise estimate, s
 };
 
 class HookOpening {
@@ -24,15 +30,25 @@ class HookOpening {
   double zero_mm() const { return zero_; }
   /// +1 if pulling increases the reading, −1 if it decreases it, 0 while unknown.
   int direction() const { return dir_; }
+  /// The estimated noise of the reading (mean |second difference|), mm.
+  double noise_mm() const { return noise_; }
   void reset();
 
  private:
+  bool glitch(double x);
+  void settle(double x);
+
   HookOpeningParams p_;
   double rate_hz_;
   double zero_ = NAN;
   int dir_ = 0;
   bool closed_ = true;
   double open_mm_ = 0.0;
+  // The last two accepted readings (glitch test, noise estimate) and the glitches held in a row.
+  double x1_ = NAN, x2_ = NAN;
+  int glitch_run_ = 0;
+  double noise_ = 0.0;     // EWMA of |second difference| of the readings, mm
+  double filtered_ = NAN;  // the reading low-passed (τ 0.1 s): the settling test looks at it
   // Settling statistics of the readings since they entered the closed band.
   double settle_min_ = INFINITY, settle_max_ = -INFINITY, settle_sum_ = 0.0;
   long settle_n_ = 0;
