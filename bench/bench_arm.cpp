@@ -64,6 +64,24 @@ bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
 bool g_foreign_cable = false;   // --cable-model foreign: the cable through sim::ForeignCableModel
+std::vector<std::string> g_foreign_off;  // --foreign-off NAME: one foreign-cable error source zero
+
+/// The foreign family's draw for a seed, with the --foreign-off sources switched off.
+sim::ForeignCableParams foreign_params(std::uint64_t seed) {
+  sim::ForeignCableParams p = sim::ForeignCableParams::draw(seed);
+  for (const std::string& n : g_foreign_off) {
+    if (n == "adc") p.adc_bits = 16;
+    if (n == "noise") p.noise_lsb = 0;
+    if (n == "spikes") p.spike_rate = 0;
+    if (n == "drift") p.temp_drift_mm = 0;
+    if (n == "backlash") p.backlash_mm = 0;
+    if (n == "rest") p.rest_shift_probability = 0;
+    if (n == "slips") p.open_slip_rate = 0;
+    if (n == "stretch") p.stretch_per_mm = p.creep_mm = 0;
+    if (n == "bow") p.bow = p.gain_error = 0;
+  }
+  return p;
+}
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -135,7 +153,7 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     d.cable[k] = errors ? sim::cable_mm_from_counts(counts) : r.cable_mm;
   }
   if (g_foreign_cable && errors) {
-    sim::ForeignCableModel cable(sim::ForeignCableParams::draw(seed), seed);
+    sim::ForeignCableModel cable(foreign_params(seed), seed);
     for (std::size_t k = 0; k < n; ++k) {
       const double t = d.session->sample_time(k);
       d.cable[k] = cable.reading_mm(t, d.session->truth(t).cable_mm);
@@ -187,7 +205,7 @@ CableSession cable_session(std::uint64_t seed, int blocks, bool foreign_model, b
     }
   }
   if (foreign_model) {
-    sim::ForeignCableModel m(sim::ForeignCableParams::draw(seed), seed);
+    sim::ForeignCableModel m(foreign_params(seed), seed);
     for (std::size_t k = 0; k < pull.size(); ++k)
       c.reading.push_back(m.reading_mm(static_cast<double>(k) / c.rate_hz, pull[k]));
   } else {
@@ -211,8 +229,33 @@ struct CableScore {
   double false_open_s = 0, false_closed_s = 0;  // truth closed read > 1 mm; truth > 2 mm read 0
 };
 
+arm::HookOpeningParams g_hook;  // --hook-set name=value: one HookOpeningParams field (tuning)
+
+bool set_hook_param(const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string k = kv.substr(0, eq);
+  const double v = std::atof(kv.c_str() + eq + 1);
+  using H = arm::HookOpeningParams;
+  static const std::pair<const char*, double H::*> fields[] = {
+      {"closed_band_mm", &H::closed_band_mm}, {"settle_s", &H::settle_s},
+      {"settle_span_mm", &H::settle_span_mm}, {"open_detect_mm", &H::open_detect_mm},
+      {"glitch_mm", &H::glitch_mm},           {"noise_tau_s", &H::noise_tau_s},
+      {"settle_rate_mm_s", &H::settle_rate_mm_s}, {"zero_tau_s", &H::zero_tau_s},
+      {"wide_band_mm", &H::wide_band_mm},     {"wide_settle_s", &H::wide_settle_s}};
+  for (const auto& [name, field] : fields) {
+    if (k == name) {
+      g_hook.*field = v;
+      return true;
+    }
+  }
+  return false;
+}
+
 CableScore score_cable(const CableSession& c) {
-  arm::HookOpening hook(arm::HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz);
+  arm::HookOpeningParams hp = g_hook;
+  hp.hook_per_cable = c.hook_per_cable;
+  arm::HookOpening hook(hp, c.rate_hz);
   std::vector<double> est(c.reading.size());
   for (std::size_t k = 0; k < est.size(); ++k) {
     est[k] = hook.update(c.reading[k]);
@@ -257,7 +300,7 @@ int cable_accuracy(int seeds, std::uint64_t first, int blocks, bool foreign_patt
                 static_cast<unsigned long long>(seed), s.block_rms, s.session_rms, s.closed_rms,
                 s.open_rms, s.max_abs, s.false_open_s, s.false_closed_s);
     if (verbose && g_foreign_cable)
-      std::printf("      %s\n", sim::ForeignCableParams::draw(seed).summary().c_str());
+      std::printf("      %s\n", foreign_params(seed).summary().c_str());
     const double sn = static_cast<double>(seeds);
     mean.block_rms += s.block_rms / sn;
     mean.session_rms += s.session_rms / sn;
@@ -662,6 +705,10 @@ int accuracy(int argc, char** argv) {
       g_split = true;
     else if (a == "--free-motion")
       g_free_motion = true;
+    else if (a == "--hook-set" && i + 1 < argc && set_hook_param(argv[i + 1]))
+      ++i;
+    else if (a == "--foreign-off" && i + 1 < argc)
+      g_foreign_off.push_back(argv[++i]);
     else if (a == "--cable")
       cable_only = true;
     else if (a == "--cable-model" && i + 1 < argc &&
@@ -678,7 +725,8 @@ int accuracy(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
                    "[--verbose] [--trace] [--set param=value] [--free-motion] "
-                   "[--cable-model own|foreign] [--cable [--cable-pattern session|foreign]]\n");
+                   "[--cable-model own|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
+                   "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value]]\n");
       return 2;
     }
   }

@@ -26,19 +26,25 @@ bool HookOpening::glitch(double x) {
 
 void HookOpening::settle(double x) {
   const double pull = dir_ == 0 ? std::abs(filtered_ - zero_) : dir_ * (filtered_ - zero_);
-  // "Still" allows for the reading's own noise and quantisation steps.
+  // "Still" allows for the reading's own noise and quantisation steps, and a noisier reading
+  // must stay still longer before a slow movement can be told from it.
   const double span = p_.settle_span_mm + 2.5 * noise_;
-  if (pull < p_.closed_band_mm) {
+  const double seconds = p_.settle_s + noise_ / p_.settle_rate_mm_s;
+  // Coming down from a larger opening, the magnet may have settled further off its last rest
+  // point (it moves when the hook closes): a wider band, if the reading stays still longer.
+  const bool closing = peak_ - pull > p_.closed_band_mm;
+  const bool in_band = pull < p_.closed_band_mm || (closing && pull < p_.wide_band_mm);
+  const double need = pull < p_.closed_band_mm ? seconds : seconds + p_.wide_settle_s;
+  if (in_band) {
     settle_min_ = std::min(settle_min_, x);
     settle_max_ = std::max(settle_max_, x);
     settle_sum_ += x;
     ++settle_n_;
     if (settle_max_ - settle_min_ > span) {
-      settle_min_ = settle_max_ = x;
-      settle_sum_ = x;
+      settle_min_ = settle_max_ = settle_sum_ = x;
       settle_n_ = 1;
     }
-    if (settle_n_ >= static_cast<long>(p_.settle_s * rate_hz_)) {
+    if (settle_n_ >= static_cast<long>(need * rate_hz_)) {
       zero_ = settle_sum_ / static_cast<double>(settle_n_);  // the new rest point
       closed_ = true;
     }
@@ -67,10 +73,24 @@ double HookOpening::update(double cable_mm) {
 
   const double d = x - zero_;
   if (dir_ == 0 && std::abs(d) > p_.open_detect_mm) dir_ = d > 0 ? 1 : -1;
-  settle(x);
-  const double pull_now = dir_ == 0 ? std::abs(x - zero_) : dir_ * (x - zero_);
-  if (closed_ && pull_now > p_.settle_span_mm + 1.5 * noise_) closed_ = false;
-  open_mm_ = closed_ ? 0.0 : p_.hook_per_cable * std::clamp(pull_now, 0.0, p_.max_cable_mm);
+  const double pull_now = dir_ == 0 ? std::abs(d) : dir_ * d;
+  if (closed_) {
+    if (pull_now > p_.settle_span_mm + 1.5 * noise_) {
+      closed_ = false;  // opening
+    } else {
+      // Closed: the rest point follows slow drift; beyond the closed end (the hook cannot close
+      // further) the magnet has moved, and the rest point follows faster.
+      const double tau = pull_now < -(p_.settle_span_mm + 1.5 * noise_) ? 0.2 : p_.zero_tau_s;
+      zero_ += (1.0 - std::exp(-1.0 / (tau * rate_hz_))) * d;
+    }
+  }
+  if (!closed_) {
+    peak_ = std::max(peak_, dir_ == 0 ? std::abs(filtered_ - zero_) : dir_ * (filtered_ - zero_));
+    settle(x);
+    if (closed_) peak_ = 0.0;
+  }
+  const double pull = dir_ == 0 ? std::abs(x - zero_) : dir_ * (x - zero_);
+  open_mm_ = closed_ ? 0.0 : p_.hook_per_cable * std::clamp(pull, 0.0, p_.max_cable_mm);
   return open_mm_;
 }
 

@@ -9,8 +9,15 @@ namespace armtrack::arm {
 struct HookOpeningParams {
   double hook_per_cable = 2.22;  ///< r_hook / r_cable
   double closed_band_mm = 2.0;   ///< cable within this of the rest point = hook closed, mm
-  double settle_s = 0.3;         ///< still this long inside the band before re-zeroing, s
+  double settle_s = 0.15;        ///< still this long inside the band before re-zeroing, s
   double settle_span_mm = 0.15;  ///< "still": the reading moves less than this (+ its noise), mm
+  /// A noisy reading must stay still longer: settle_s + noise / this, s (noise in mm).
+  double settle_rate_mm_s = 4.0;
+  /// After coming down from a larger opening, a reading still within this of the rest point
+  /// for wide_settle_s longer is also closed: the magnet moved when the hook closed, mm.
+  double wide_band_mm = 3.0;
+  double wide_settle_s = 0.5;
+  double zero_tau_s = 1.0;  ///< while closed the rest point follows the reading with this τ, s
   double open_detect_mm = 4.0;   ///< a first excursion this large sets the pull direction, mm
   /// A reading this far (mm) from the straight-line prediction of the last two is a glitch: held,
   /// for at most `glitch_samples` samples in a row (then the new level is taken).
@@ -48,6 +55,7 @@ class HookOpening {
   double x1_ = NAN, x2_ = NAN;
   int glitch_run_ = 0;
   double noise_ = 0.0;     // EWMA of |second difference| of the readings, mm
+  double peak_ = 0.0;      // the largest pull (filtered) since the hook was last closed, mm
   double filtered_ = NAN;  // the reading low-passed (τ 0.1 s): the settling test looks at it
   // Settling statistics of the readings since they entered the closed band.
   double settle_min_ = INFINITY, settle_max_ = -INFINITY, settle_sum_ = 0.0;
