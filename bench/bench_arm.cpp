@@ -242,7 +242,8 @@ bool set_hook_param(const std::string& kv) {
       {"settle_span_mm", &H::settle_span_mm}, {"open_detect_mm", &H::open_detect_mm},
       {"glitch_mm", &H::glitch_mm},           {"noise_tau_s", &H::noise_tau_s},
       {"settle_rate_mm_s", &H::settle_rate_mm_s}, {"zero_tau_s", &H::zero_tau_s},
-      {"wide_band_mm", &H::wide_band_mm},     {"wide_settle_s", &H::wide_settle_s}};
+      {"wide_band_mm", &H::wide_band_mm},     {"wide_settle_s", &H::wide_settle_s},
+      {"smooth_min_hz", &H::smooth_min_hz},   {"smooth_beta", &H::smooth_beta}};
   for (const auto& [name, field] : fields) {
     if (k == name) {
       g_hook.*field = v;

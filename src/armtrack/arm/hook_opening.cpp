@@ -70,9 +70,26 @@ double HookOpening::update(double cable_mm) {
   x2_ = x1_;
   x1_ = x;
   filtered_ += (1.0 - std::exp(-1.0 / (0.1 * rate_hz_))) * (x - filtered_);
+  if (!std::isfinite(smooth_)) smooth_ = x;
+  {
+    // Output smoothing whose cut-off rises with the speed (a "1€ filter"): a held opening is
+    // averaged over the reading's noise and steps, a movement is followed without lag.
+    const double v = (x - smooth_) * rate_hz_;
+    speed_ += (1.0 - std::exp(-2.0 * M_PI * 2.0 / rate_hz_)) * (std::abs(v) - speed_);
+    const double fc = p_.smooth_min_hz + p_.smooth_beta * speed_;
+    smooth_ += (1.0 - std::exp(-2.0 * M_PI * fc / rate_hz_)) * (x - smooth_);
+  }
 
   const double d = x - zero_;
-  if (dir_ == 0 && std::abs(d) > p_.open_detect_mm) dir_ = d > 0 ? 1 : -1;
+  // The pull direction: an excursion beyond open_detect_mm held for 50 ms (a glitch is shorter)
+  // on the side that is not the pull side (unknown yet, or learnt wrong: the hook cannot close
+  // that far beyond its rest point).
+  const int side = d > p_.open_detect_mm ? 1 : d < -p_.open_detect_mm ? -1 : 0;
+  dir_run_ = side != 0 && side != dir_ ? dir_run_ + 1 : 0;
+  if (dir_run_ >= std::max(1L, std::lround(0.05 * rate_hz_))) {
+    dir_ = side;
+    dir_run_ = 0;
+  }
   const double pull_now = dir_ == 0 ? std::abs(d) : dir_ * d;
   if (closed_) {
     if (pull_now > p_.settle_span_mm + 1.5 * noise_) {
@@ -89,7 +106,8 @@ double HookOpening::update(double cable_mm) {
     settle(x);
     if (closed_) peak_ = 0.0;
   }
-  const double pull = dir_ == 0 ? std::abs(x - zero_) : dir_ * (x - zero_);
+  const double y = p_.smooth_min_hz > 0 ? smooth_ : x;
+  const double pull = dir_ == 0 ? std::abs(y - zero_) : dir_ * (y - zero_);
   open_mm_ = closed_ ? 0.0 : p_.hook_per_cable * std::clamp(pull, 0.0, p_.max_cable_mm);
   return open_mm_;
 }

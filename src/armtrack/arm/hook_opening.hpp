@@ -17,8 +17,12 @@ struct HookOpeningParams {
   /// for wide_settle_s longer is also closed: the magnet moved when the hook closed, mm.
   double wide_band_mm = 3.0;
   double wide_settle_s = 0.5;
-  double zero_tau_s = 1.0;  ///< while closed the rest point follows the reading with this τ, s
-  double open_detect_mm = 4.0;   ///< a first excursion this large sets the pull direction, mm
+  double zero_tau_s = 1.0;
+  /// Output smoothing: cut-off smooth_min_hz + smooth_beta · speed (mm/s); 0 = none, Hz.
+  double smooth_min_hz = 0.0;
+  double smooth_beta = 1.0;  ///< while closed the rest point follows the reading with this τ, s
+  /// An excursion this large (held 50 ms) sets the pull direction, or corrects it, mm.
+  double open_detect_mm = 4.0;
   /// A reading this far (mm) from the straight-line prediction of the last two is a glitch: held,
   /// for at most `glitch_samples` samples in a row (then the new level is taken).
   double glitch_mm = 4.0;
@@ -49,6 +53,7 @@ class HookOpening {
   double rate_hz_;
   double zero_ = NAN;
   int dir_ = 0;
+  long dir_run_ = 0;  // samples in a row beyond open_detect_mm on the side that is not dir_
   bool closed_ = true;
   double open_mm_ = 0.0;
   // The last two accepted readings (glitch test, noise estimate) and the glitches held in a row.
@@ -56,7 +61,8 @@ class HookOpening {
   int glitch_run_ = 0;
   double noise_ = 0.0;     // EWMA of |second difference| of the readings, mm
   double peak_ = 0.0;      // the largest pull (filtered) since the hook was last closed, mm
-  double filtered_ = NAN;  // the reading low-passed (τ 0.1 s): the settling test looks at it
+  double filtered_ = NAN;
+  double smooth_ = NAN, speed_ = 0.0;  // the output smoothing's state: value (mm), speed (mm/s)  // the reading low-passed (τ 0.1 s): the settling test looks at it
   // Settling statistics of the readings since they entered the closed band.
   double settle_min_ = INFINITY, settle_max_ = -INFINITY, settle_sum_ = 0.0;
   long settle_n_ = 0;

@@ -74,17 +74,21 @@ double ForeignCableModel::reading_mm(double t, double cable_pull_mm) {
   const double pull = std::isfinite(cable_pull_mm) ? std::max(0.0, cable_pull_mm) : 0.0;
   const double lo = p_.rest_mm - 0.5 * p_.rest_span_mm, hi = p_.rest_mm + 0.5 * p_.rest_span_mm;
 
+  // Every sample draws the same random numbers whatever the parameters, so that switching one
+  // error source off leaves the others' draws as they were.
+  const double r_event = uniform(rng_, 0, 1), r_size = gauss(rng_);
+  const double r_spike = uniform(rng_, 0, 1), r_spike_len = uniform(rng_, 0, 1);
+  const double r_spike_sign = uniform(rng_, 0, 1), r_spike_size = uniform(rng_, 0.2, 1.0);
+  const double r_noise = gauss(rng_);
   // The magnet settles elsewhere just before the hook is fully closed (sometimes not at all).
   if (pull > 1.0) {
     was_open_ = true;
     // Abrupt slips of the magnet along the cable while it is under tension.
-    if (uniform(rng_, 0, 1) < p_.open_slip_rate * dt) {
-      rest_mm_ = reflect(rest_mm_ + p_.open_slip_mm * gauss(rng_), lo, hi);
-    }
+    if (r_event < p_.open_slip_rate * dt) rest_mm_ = reflect(rest_mm_ + p_.open_slip_mm * r_size, lo, hi);
   } else if (pull < 0.3 && was_open_) {
     was_open_ = false;
-    if (uniform(rng_, 0, 1) < p_.rest_shift_probability) {
-      rest_mm_ = reflect(rest_mm_ + p_.rest_step_mm * gauss(rng_), lo, hi);
+    if (r_event < p_.rest_shift_probability) {
+      rest_mm_ = reflect(rest_mm_ + p_.rest_step_mm * r_size, lo, hi);
     }
   }
   // Cable at the sensor: stretch under the elastics' tension plus viscoelastic creep.
@@ -101,9 +105,9 @@ double ForeignCableModel::reading_mm(double t, double cable_pull_mm) {
   const double u = std::clamp(magnet / p_.stroke_mm, 0.0, 1.0);
   double e = magnet + 4.0 * p_.bow * p_.stroke_mm * u * (1.0 - u) +
              p_.temp_drift_mm * (1.0 - std::exp(-t / std::max(p_.temp_tau_s, 1e-3)));
-  if (spike_left_ == 0 && uniform(rng_, 0, 1) < p_.spike_rate) {
-    spike_left_ = uniform(rng_, 0, 1) < 0.7 ? 1 : 2;
-    spike_ = (uniform(rng_, 0, 1) < 0.5 ? -1 : 1) * uniform(rng_, 0.2, 1.0) * p_.spike_mm;
+  if (spike_left_ == 0 && r_spike < p_.spike_rate) {
+    spike_left_ = r_spike_len < 0.7 ? 1 : 2;
+    spike_ = (r_spike_sign < 0.5 ? -1 : 1) * r_spike_size * p_.spike_mm;
   }
   if (spike_left_ > 0) {
     e += spike_;
@@ -111,7 +115,7 @@ double ForeignCableModel::reading_mm(double t, double cable_pull_mm) {
   }
   const double full = std::ldexp(1.0, p_.adc_bits);
   const double step = p_.stroke_mm / full;
-  const double counts = std::clamp(std::round(e / step + p_.noise_lsb * gauss(rng_)), 0.0, full - 1);
+  const double counts = std::clamp(std::round(e / step + p_.noise_lsb * r_noise), 0.0, full - 1);
   return counts * step * (1.0 + p_.gain_error);
 }
 
