@@ -243,7 +243,7 @@ bool set_hook_param(const std::string& kv) {
       {"glitch_mm", &H::glitch_mm},           {"noise_tau_s", &H::noise_tau_s},
       {"settle_rate_mm_s", &H::settle_rate_mm_s}, {"zero_tau_s", &H::zero_tau_s},
       {"wide_band_mm", &H::wide_band_mm},     {"wide_settle_s", &H::wide_settle_s},
-      {"smooth_min_hz", &H::smooth_min_hz},   {"smooth_beta", &H::smooth_beta}};
+      {"step_mm", &H::step_mm}};
   for (const auto& [name, field] : fields) {
     if (k == name) {
       g_hook.*field = v;
@@ -261,8 +261,8 @@ CableScore score_cable(const CableSession& c) {
   for (std::size_t k = 0; k < est.size(); ++k) {
     est[k] = hook.update(c.reading[k]);
     if (std::getenv("CABLE_TRACE") && std::abs(est[k] - c.truth[k]) > std::atof(std::getenv("CABLE_TRACE")))
-      std::printf("  %8.2f s truth %6.2f est %6.2f reading %8.3f zero %8.3f %s noise %.3f\n", k / c.rate_hz,
-                  c.truth[k], est[k], c.reading[k], hook.zero_mm(), hook.closed() ? "closed" : "open", hook.noise_mm());
+      std::printf("  %8.2f s truth %6.2f est %6.2f reading %8.3f zero %8.3f %s noise %.3f steps %ld\n", k / c.rate_hz,
+                  c.truth[k], est[k], c.reading[k], hook.zero_mm(), hook.closed() ? "closed" : "open", hook.noise_mm(), hook.steps());
   }
   CableScore s;
   double all = 0, closed = 0, open = 0, n_closed = 0, n_open = 0, n = 0;

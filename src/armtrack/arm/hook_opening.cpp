@@ -19,7 +19,10 @@ bool HookOpening::glitch(double x) {
     ++glitch_run_;
     return true;
   }
-  if (glitch_run_ > 0) x2_ = NAN;  // a new level after a step: no slope across it
+  if (glitch_run_ > 0) {  // a new level after a glitch: no slope or step across it
+    x2_ = NAN;
+    for (double& h : hist_) h = NAN;
+  }
   glitch_run_ = 0;
   return false;
 }
@@ -67,19 +70,26 @@ double HookOpening::update(double cable_mm) {
     const double d2 = std::abs(x - 2.0 * x1_ + x2_);
     noise_ += a * (std::min({d2, 3.0 * noise_ + 0.05, 1.0}) - noise_);
   }
+  // A step: the reading jumped in one sample and stood still for two samples before and after.
+  // The hook cannot move so (a movement accelerates over several samples): the magnet slipped
+  // on the cable, and the rest point moves with it.
+  for (int i = kHistory - 1; i > 0; --i) hist_[i] = hist_[i - 1];
+  hist_[0] = x;
+  if (std::isfinite(hist_[kHistory - 1])) {
+    const double step = hist_[2] - hist_[3];
+    const double still = p_.settle_span_mm + noise_;
+    bool quiet = std::abs(hist_[0] - hist_[2]) < still && std::abs(hist_[3] - hist_[5]) < still;
+    for (int i : {0, 1, 3, 4}) quiet = quiet && std::abs(hist_[i] - hist_[i + 1]) < still;
+    // Larger than any slip or rest-point shift: a movement (or a glitch), not the magnet.
+    if (quiet && std::abs(step) > p_.step_mm + 3.0 * noise_ &&
+        std::abs(step) < p_.closed_band_mm + p_.wide_band_mm) {
+      zero_ += step;
+      ++steps_;
+    }
+  }
   x2_ = x1_;
   x1_ = x;
   filtered_ += (1.0 - std::exp(-1.0 / (0.1 * rate_hz_))) * (x - filtered_);
-  if (!std::isfinite(smooth_)) smooth_ = x;
-  {
-    // Output smoothing whose cut-off rises with the speed (a "1€ filter"): a held opening is
-    // averaged over the reading's noise and steps, a movement is followed without lag.
-    const double v = (x - smooth_) * rate_hz_;
-    speed_ += (1.0 - std::exp(-2.0 * M_PI * 2.0 / rate_hz_)) * (std::abs(v) - speed_);
-    const double fc = p_.smooth_min_hz + p_.smooth_beta * speed_;
-    smooth_ += (1.0 - std::exp(-2.0 * M_PI * fc / rate_hz_)) * (x - smooth_);
-  }
-
   const double d = x - zero_;
   // The pull direction: an excursion beyond open_detect_mm held for 50 ms (a glitch is shorter)
   // on the side that is not the pull side (unknown yet, or learnt wrong: the hook cannot close
@@ -106,8 +116,7 @@ double HookOpening::update(double cable_mm) {
     settle(x);
     if (closed_) peak_ = 0.0;
   }
-  const double y = p_.smooth_min_hz > 0 ? smooth_ : x;
-  const double pull = dir_ == 0 ? std::abs(y - zero_) : dir_ * (y - zero_);
+  const double pull = dir_ == 0 ? std::abs(x - zero_) : dir_ * (x - zero_);
   open_mm_ = closed_ ? 0.0 : p_.hook_per_cable * std::clamp(pull, 0.0, p_.max_cable_mm);
   return open_mm_;
 }

@@ -18,9 +18,10 @@ struct HookOpeningParams {
   double wide_band_mm = 3.0;
   double wide_settle_s = 0.5;
   double zero_tau_s = 1.0;
-  /// Output smoothing: cut-off smooth_min_hz + smooth_beta · speed (mm/s); 0 = none, Hz.
-  double smooth_min_hz = 0.0;
-  double smooth_beta = 1.0;  ///< while closed the rest point follows the reading with this τ, s
+  /// A one-sample jump larger than this (+ 3 × the noise), still for two samples before and
+  /// after, is the magnet
+  /// slipping on the cable: the rest point moves with it, mm.
+  double step_mm = 0.3;  ///< while closed the rest point follows the reading with this τ, s
   /// An excursion this large (held 50 ms) sets the pull direction, or corrects it, mm.
   double open_detect_mm = 4.0;
   /// A reading this far (mm) from the straight-line prediction of the last two is a glitch: held,
@@ -43,6 +44,8 @@ class HookOpening {
   int direction() const { return dir_; }
   /// The estimated noise of the reading (mean |second difference|), mm.
   double noise_mm() const { return noise_; }
+  /// Slips of the magnet (one-sample steps) taken into the rest point so far.
+  long steps() const { return steps_; }
   void reset();
 
  private:
@@ -58,11 +61,14 @@ class HookOpening {
   double open_mm_ = 0.0;
   // The last two accepted readings (glitch test, noise estimate) and the glitches held in a row.
   double x1_ = NAN, x2_ = NAN;
+  static constexpr int kHistory = 6;  // the last readings (newest first): the step test
+  double hist_[kHistory] = {NAN, NAN, NAN, NAN, NAN, NAN};
+  long steps_ = 0;  // slips of the magnet taken into the rest point
   int glitch_run_ = 0;
   double noise_ = 0.0;     // EWMA of |second difference| of the readings, mm
   double peak_ = 0.0;      // the largest pull (filtered) since the hook was last closed, mm
   double filtered_ = NAN;
-  double smooth_ = NAN, speed_ = 0.0;  // the output smoothing's state: value (mm), speed (mm/s)  // the reading low-passed (τ 0.1 s): the settling test looks at it
+  // the reading low-passed (τ 0.1 s): the settling test looks at it
   // Settling statistics of the readings since they entered the closed band.
   double settle_min_ = INFINITY, settle_max_ = -INFINITY, settle_sum_ = 0.0;
   long settle_n_ = 0;
