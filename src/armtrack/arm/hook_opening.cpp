@@ -66,7 +66,10 @@ double HookOpening::update(double cable_mm) {
   if (std::isfinite(x2_)) {
     // Clipped so that the fast accelerations of a grasp barely count, loosely enough that the
     // estimate still grows to a large noise within a few time constants.
-    const double a = 1.0 - std::exp(-1.0 / (p_.noise_tau_s * rate_hz_));
+    // A running mean over the first noise_tau_s, an exponential one after.
+    ++noise_n_;
+    const double a = std::max(1.0 / static_cast<double>(noise_n_),
+                              1.0 - std::exp(-1.0 / (p_.noise_tau_s * rate_hz_)));
     const double d2 = std::abs(x - 2.0 * x1_ + x2_);
     noise_ += a * (std::min({d2, 3.0 * noise_ + 0.05, 1.0}) - noise_);
   }

@@ -66,6 +66,7 @@ class HookOpening {
   long steps_ = 0;  // slips of the magnet taken into the rest point
   int glitch_run_ = 0;
   double noise_ = 0.0;     // EWMA of |second difference| of the readings, mm
+  long noise_n_ = 0;       // second differences seen
   double peak_ = 0.0;      // the largest pull (filtered) since the hook was last closed, mm
   double filtered_ = NAN;
   // the reading low-passed (τ 0.1 s): the settling test looks at it
