@@ -6,7 +6,7 @@
 //                                              per block after the calibration became confident)
 //   bench_arm --cable-model foreign ...   (the cable through sim::ForeignCableModel, parameters
 //                                          drawn per seed, instead of the CS109AV model)
-//   bench_arm --cable [--cable-model own|foreign] [--cable-pattern session|foreign] [--seeds N]
+//   bench_arm --cable [--cable-model cs109av|foreign] [--cable-pattern session|foreign] [--seeds N]
 //                                         (hook opening alone: cable model + HookOpening, no IMUs)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
@@ -713,7 +713,8 @@ int accuracy(int argc, char** argv) {
     else if (a == "--cable")
       cable_only = true;
     else if (a == "--cable-model" && i + 1 < argc &&
-             (std::strcmp(argv[i + 1], "own") == 0 || std::strcmp(argv[i + 1], "foreign") == 0))
+             (std::strcmp(argv[i + 1], "own") == 0 || std::strcmp(argv[i + 1], "cs109av") == 0 ||
+              std::strcmp(argv[i + 1], "foreign") == 0))
       g_foreign_cable = std::strcmp(argv[++i], "foreign") == 0;
     else if (a == "--cable-pattern" && i + 1 < argc &&
              (std::strcmp(argv[i + 1], "session") == 0 || std::strcmp(argv[i + 1], "foreign") == 0))
@@ -726,7 +727,7 @@ int accuracy(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
                    "[--verbose] [--trace] [--set param=value] [--free-motion] "
-                   "[--cable-model own|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
+                   "[--cable-model cs109av|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
                    "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value]]\n");
       return 2;
     }

@@ -22,6 +22,7 @@ struct SimulateOptions {
   bool list = false;
   std::string format = "armtrack";
   std::string mode = "binary";
+  std::string cable_model = "cs109av";
 };
 
 std::string scenario_table() {
@@ -59,6 +60,7 @@ int run_simulate(const SimulateOptions& o) {
   run.seed = o.seed;
   run.profile = o.profile;
   run.errors = !o.no_errors;
+  run.cable_model = o.cable_model;
   run.wire = wire;
   run.output = o.output;
   int last_percent = -1;
@@ -94,6 +96,11 @@ const Registration reg{
       sub.add_option("--format", o->format, "Frame format of device.bin: thesis or armtrack")
           ->capture_default_str();
       sub.add_option("--mode", o->mode, "Encoding of device.bin: ascii or binary")
+          ->capture_default_str();
+      sub.add_option("--cable-model", o->cable_model,
+                     "Hook-cable sensor: cs109av (the thesis' sensor, default) or foreign (another "
+                     "sensor and cable: own ADC, play, rest-point walk, slips, drift, spikes; "
+                     "drawn from --seed; docs/simulation.md)")
           ->capture_default_str();
       sub.add_flag("--list", o->list, "Print the scenario names, one a line, and exit");
       sub.footer(

@@ -65,6 +65,15 @@ std::string ForeignCableParams::summary() const {
   return b;
 }
 
+ForeignCableParams ForeignCableParams::with_stroke_at_most(double max_stroke_mm) const {
+  ForeignCableParams p = *this;
+  if (p.stroke_mm <= max_stroke_mm) return p;
+  if (p.direction < 0) p.rest_mm -= p.stroke_mm - max_stroke_mm;
+  p.stroke_mm = max_stroke_mm;
+  p.rest_mm = std::clamp(p.rest_mm, 0.0, p.stroke_mm);
+  return p;
+}
+
 ForeignCableModel::ForeignCableModel(const ForeignCableParams& p, std::uint64_t seed)
     : p_(p), rng_(seed ^ 0x5EED0F0E1Cull), rest_mm_(p.rest_mm), carrier_(0.5 * p.backlash_mm) {}
 

@@ -3,10 +3,13 @@
 // Built to test the estimator on sessions it was not tuned to. See docs/simulation.md, 'Cable sensor'.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "armtrack/sim/board_source.hpp"
 
 namespace armtrack::sim {
 
@@ -45,6 +48,9 @@ struct ForeignCableParams {
   static ForeignCableParams draw(std::uint64_t seed);
   /// One line listing the parameters (bench output).
   std::string summary() const;
+  /// The same sensor with its stroke cut to at most max_stroke_mm (the rest point keeps its
+  /// distance from the end the pull moves away from).
+  ForeignCableParams with_stroke_at_most(double max_stroke_mm) const;
 };
 
 /// The foreign model in time order: magnet play, rest-point walk, slips, stretch and creep,
@@ -70,6 +76,28 @@ class ForeignCableModel {
   bool was_open_ = false;
   int spike_left_ = 0;
   double spike_ = 0.0;
+};
+
+/// Replaces the CS109AV reading of a source whose cable model keeps its rest point
+/// (ScenarioOptions::cable_rest_shifts = false) by the foreign model's: the pull is recovered
+/// as rest_mm − cable_mm. Used by `armtrack simulate --cable-model foreign`.
+class ForeignCableSource : public BoardSource {
+ public:
+  ForeignCableSource(BoardSource& inner, const ForeignCableParams& p, std::uint64_t seed,
+                     double cs109av_rest_mm)
+      : inner_(inner), model_(p, seed), rest_mm_(cs109av_rest_mm) {}
+  int imu_count() const override { return inner_.imu_count(); }
+  double duration() const override { return inner_.duration(); }
+  BoardReading sample(double t) override {
+    BoardReading r = inner_.sample(t);
+    if (std::isfinite(r.cable_mm)) r.cable_mm = model_.reading_mm(t, rest_mm_ - r.cable_mm);
+    return r;
+  }
+
+ private:
+  BoardSource& inner_;
+  ForeignCableModel model_;
+  double rest_mm_;
 };
 
 /// A hook-opening pattern unlike the rehabilitation session's: small openings (5–15 mm) held for

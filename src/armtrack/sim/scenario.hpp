@@ -26,6 +26,8 @@ struct ScenarioOptions {
   /// Error profile of every IMU (each IMU gets its own seed-derived draws).
   ImuErrorProfile profile = ImuErrorProfile::adis16350();
   bool errors = true;  ///< false: ImuErrorProfile::ideal() — sensors report the truth
+  /// false: the CS109AV magnet keeps its rest point (a foreign cable model takes its place).
+  bool cable_rest_shifts = true;
 };
 
 /// Ground truth of one IMU at one instant.

@@ -20,6 +20,7 @@ CableSensorParams cable_params(const MotionScenarioSetup& setup, const ScenarioO
     cp.rest_shift_span_mm = 0.0;
     cp.noise_counts = 0.0;
   }
+  if (!o.cable_rest_shifts) cp.rest_shift_span_mm = 0.0;
   return cp;
 }
 }  // namespace

@@ -13,6 +13,7 @@
 #include "armtrack/protocol/counter_grouper.hpp"
 #include "armtrack/protocol/decoder.hpp"
 #include "armtrack/protocol/device_codec.hpp"
+#include "armtrack/sim/cable_foreign.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/sim/virtual_device.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
@@ -104,6 +105,11 @@ ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& h
   so.seconds = run.seconds;
   so.seed = run.seed;
   so.errors = run.errors;
+  if (run.cable_model != "cs109av" && run.cable_model != "foreign") {
+    throw UsageError("--cable-model must be cs109av or foreign (got '" + run.cable_model + "')");
+  }
+  const bool foreign_cable = run.cable_model == "foreign" && run.errors;
+  so.cable_rest_shifts = !foreign_cable;
   if (!run.profile.empty()) so.profile = sim::ImuErrorProfile::load(run.profile);
   std::unique_ptr<sim::Scenario> sc = sim::make_scenario(run.scenario, so);
   const std::vector<std::string> segments = sc->segments();
@@ -121,8 +127,14 @@ ScenarioRunResult run_scenario(const ScenarioRun& run, const ScenarioRunHooks& h
   config.gyro_range = fw.gyro_range;
   config.sample_period_us = fw.sample_period_us;
 
-  sim::LinearAdcEquivalentCableSource source(sc->source(), sim::CableSensorParams{},
-                                             run.seed * 7919 + 1);
+  sim::LinearAdcEquivalentCableSource cs109av(sc->source(), sim::CableSensorParams{},
+                                              run.seed * 7919 + 1);
+  // The foreign sensor's reading goes through the board's 12-bit ADC (0..115 mm at 35.5 LSB/mm).
+  sim::ForeignCableSource foreign(
+      sc->source(), sim::ForeignCableParams::draw(run.seed).with_stroke_at_most(112.0),
+      run.seed * 7919 + 1, sim::CableSensorParams{}.rest_mm);
+  sim::BoardSource& source =
+      foreign_cable ? static_cast<sim::BoardSource&>(foreign) : static_cast<sim::BoardSource&>(cs109av);
   sim::VirtualBoard board(source, fw);
 
   const bool cable = sc->has_cable();

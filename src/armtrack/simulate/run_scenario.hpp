@@ -17,6 +17,9 @@ struct ScenarioRun {
   std::uint64_t seed = 1;     ///< seed of every random draw
   std::string profile;        ///< IMU error profile JSON file ("": the default profile)
   bool errors = true;         ///< false: ideal sensors
+  /// Hook-cable sensor model: "cs109av" (the thesis' sensor) or "foreign" (sim/cable_foreign:
+  /// another sensor and cable, its parameters drawn from the seed).
+  std::string cable_model = "cs109av";
   protocol::WireFormat wire;  ///< frame format and encoding of device.bin
   std::filesystem::path output;  ///< output folder (created if missing)
 };
