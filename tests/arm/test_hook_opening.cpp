@@ -120,6 +120,21 @@ TEST(HookOpening, ASmallOpeningHeldForSecondsIsNotTakenForClosed) {
   EXPECT_FALSE(h.closed());
 }
 
+TEST(HookOpening, AnInstantOpeningBeyondTheBandIsShownNotTakenForASlip) {
+  // A simulated hook may jump: 3 mm of cable at once from closed, held. Only steps within the
+  // closed band are taken for the magnet slipping; this one is an opening.
+  HookOpening h({}, kRate);
+  const double rest = 86.98;
+  feed(h, 1.0, 0, [&](int) { return rest; });
+  h.update(rest - 3.0);
+  EXPECT_LT(feed(h, 3.0, kHook * 3.0, [&](int) { return rest - 3.0; }), 0.05);
+  EXPECT_EQ(h.steps(), 0);
+  // A jump of 12 mm is held two samples as a possible glitch, then shown.
+  h.update(rest - 15.0);
+  h.update(rest - 15.0);
+  EXPECT_NEAR(h.update(rest - 15.0), kHook * 15.0, 0.05);
+}
+
 TEST(HookOpening, ReversalsInsideAnOpeningAreNotTakenForARest) {
   // A tremor at 4 Hz around 15 mm of cable: at each reversal the reading stands still for a
   // moment (and lags by the play of the magnet on the cable); the rest point must not move.

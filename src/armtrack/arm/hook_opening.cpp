@@ -83,9 +83,10 @@ double HookOpening::update(double cable_mm) {
     const double still = p_.settle_span_mm + noise_;
     bool quiet = std::abs(hist_[0] - hist_[2]) < still && std::abs(hist_[3] - hist_[5]) < still;
     for (int i : {0, 1, 3, 4}) quiet = quiet && std::abs(hist_[i] - hist_[i + 1]) < still;
-    // Larger than any slip or rest-point shift: a movement (or a glitch), not the magnet.
+    // Up to the closed band only: a larger jump is taken for a movement (a simulated hook may
+    // jump; a step opening within the band would read closed anyway once it settles).
     if (quiet && std::abs(step) > p_.step_mm + 3.0 * noise_ &&
-        std::abs(step) < p_.closed_band_mm + p_.wide_band_mm) {
+        std::abs(step) < p_.closed_band_mm) {
       zero_ += step;
       ++steps_;
     }
