@@ -824,6 +824,19 @@ int accuracy(int argc, char** argv) {
   return 0;
 }
 
+/// HookOpening::update alone on a foreign-cable session (range 0: 0 = CS109AV, 1 = foreign).
+void BM_HookOpeningUpdate(benchmark::State& state) {
+  const CableSession c = cable_session(1, 2, state.range(0) == 1, false);
+  arm::HookOpening hook(arm::HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(hook.update(c.reading[k]));
+    if (++k == c.reading.size()) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_HookOpeningUpdate)->Arg(0)->Arg(1);
+
 void BM_ArmTrackerUpdate(benchmark::State& state) {
   const SessionData d = generate(1, 1, true);
   arm::ArmTracker tracker(d.config);
