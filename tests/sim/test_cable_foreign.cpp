@@ -100,6 +100,20 @@ TEST(ForeignCable, TheFamilyDrawsEachSeedItsOwnSensorDeterministically) {
   }
 }
 
+TEST(ForeignCable, ACutStrokeKeepsTheRestPointsDistanceFromTheFarEnd) {
+  ForeignCableParams p;
+  p.stroke_mm = 140.0;
+  p.direction = -1;
+  p.rest_mm = 110.0;  // pulling moves towards 0: 110 mm of travel
+  const ForeignCableParams q = p.with_stroke_at_most(112.0);
+  EXPECT_DOUBLE_EQ(q.stroke_mm, 112.0);
+  EXPECT_DOUBLE_EQ(q.rest_mm, 82.0);  // still 30 mm from the end the pull moves away from
+  p.direction = 1;
+  p.rest_mm = 30.0;
+  EXPECT_DOUBLE_EQ(p.with_stroke_at_most(112.0).rest_mm, 30.0);
+  EXPECT_DOUBLE_EQ(p.with_stroke_at_most(200.0).stroke_mm, 140.0);
+}
+
 TEST(ForeignCable, OpeningPatternsStartClosedAndHoldSmallOpenings) {
   const double rate = 96.34;
   const std::vector<double> h = armtrack::sim::foreign_hook_pattern(2, 300.0, rate);
