@@ -4,6 +4,10 @@
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
 //   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
 //                                              per block after the calibration became confident)
+//   bench_arm --cable-model foreign ...   (the cable through sim::ForeignCableModel, parameters
+//                                          drawn per seed, instead of the CS109AV model)
+//   bench_arm --cable [--cable-model cs109av|foreign] [--cable-pattern session|foreign] [--seeds N]
+//                                         (hook opening alone: cable model + HookOpening, no IMUs)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -27,10 +31,12 @@
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/arm/forearm_tracker.hpp"
 #include "armtrack/arm/free_motion_elbow.hpp"
+#include "armtrack/arm/hook_opening.hpp"
 #include "armtrack/arm/strapdown.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
+#include "armtrack/sim/cable_foreign.hpp"
 #include "armtrack/sim/cable_sensor.hpp"
 #include "armtrack/sim/hinge_chain.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
@@ -57,6 +63,25 @@ bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: th
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
+bool g_foreign_cable = false;   // --cable-model foreign: the cable through sim::ForeignCableModel
+std::vector<std::string> g_foreign_off;  // --foreign-off NAME: one foreign-cable error source zero
+
+/// The foreign family's draw for a seed, with the --foreign-off sources switched off.
+sim::ForeignCableParams foreign_params(std::uint64_t seed) {
+  sim::ForeignCableParams p = sim::ForeignCableParams::draw(seed);
+  for (const std::string& n : g_foreign_off) {
+    if (n == "adc") p.adc_bits = 16;
+    if (n == "noise") p.noise_lsb = 0;
+    if (n == "spikes") p.spike_rate = 0;
+    if (n == "drift") p.temp_drift_mm = 0;
+    if (n == "backlash") p.backlash_mm = 0;
+    if (n == "rest") p.rest_shift_probability = 0;
+    if (n == "slips") p.open_slip_rate = 0;
+    if (n == "stretch") p.stretch_per_mm = p.creep_mm = 0;
+    if (n == "bow") p.bow = p.gain_error = 0;
+  }
+  return p;
+}
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -127,7 +152,168 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     const double counts = std::round(sim::cable_counts_exact(r.cable_mm) + adc_noise(rng));
     d.cable[k] = errors ? sim::cable_mm_from_counts(counts) : r.cable_mm;
   }
+  if (g_foreign_cable && errors) {
+    sim::ForeignCableModel cable(foreign_params(seed), seed);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = d.session->sample_time(k);
+      d.cable[k] = cable.reading_mm(t, d.session->truth(t).cable_mm);
+    }
+  }
   return d;
+}
+
+// ---- hook opening alone (--cable): the cable models and HookOpening, no IMUs, no tracker -------
+
+/// One session's cable: the reading the tracker gets and the true hook opening, per sample; the
+/// 60-s windows scored (the exercise blocks of a rehab session, or all of a foreign pattern).
+struct CableSession {
+  std::vector<double> reading, truth;
+  std::vector<std::pair<std::size_t, std::size_t>> blocks;
+  double rate_hz = kDefaultRateHz;
+  double hook_per_cable = 2.22;
+};
+
+CableSession cable_session(std::uint64_t seed, int blocks, bool foreign_model, bool foreign_pattern) {
+  CableSession c;
+  std::vector<double> pull;
+  if (foreign_pattern) {
+    const std::vector<double> hook = sim::foreign_hook_pattern(seed, 60.0 * blocks, c.rate_hz);
+    for (std::size_t k = 0; k < hook.size(); ++k) {
+      c.truth.push_back(hook[k]);
+      pull.push_back(hook[k] / c.hook_per_cable);
+    }
+    const std::size_t per = static_cast<std::size_t>(60.0 * c.rate_hz);
+    for (std::size_t k = 0; k + per <= hook.size(); k += per) c.blocks.emplace_back(k, k + per);
+  } else {
+    sim::ScenarioOptions o;
+    o.seed = seed;
+    sim::ArmSessionParams p = g_free_motion ? sim::free_motion_session_params() : sim::ArmSessionParams{};
+    p.blocks = blocks;
+    const auto sc = sim::make_arm_session_scenario(p, o);
+    c.rate_hz = sc.session->params().rate_hz;
+    c.hook_per_cable = p.hook_per_cable;
+    const auto time = [&](std::size_t k) { return sc.session->sample_time(k); };
+    for (std::size_t k = 0; k < sc.session->sample_count(); ++k) {
+      const sim::ArmTruth tr = sc.session->truth(time(k));
+      c.truth.push_back(tr.hook_open_mm);
+      pull.push_back(tr.cable_mm);
+    }
+    for (const sim::ArmBlock& b : sc.session->blocks()) {
+      if (!b.exercise) continue;
+      c.blocks.emplace_back(static_cast<std::size_t>(std::ceil(b.t0 * c.rate_hz)),
+                            std::min(pull.size(), static_cast<std::size_t>(std::ceil(b.t1 * c.rate_hz))));
+    }
+  }
+  if (foreign_model) {
+    sim::ForeignCableModel m(foreign_params(seed), seed);
+    for (std::size_t k = 0; k < pull.size(); ++k)
+      c.reading.push_back(m.reading_mm(static_cast<double>(k) / c.rate_hz, pull[k]));
+  } else {
+    // What generate() feeds the tracker: MotionScenario's CS109AV magnet model, the 12-bit ADC.
+    sim::CableSensorParams cp;
+    cp.hook_per_cable = c.hook_per_cable;
+    sim::CableSensorModel m(cp, seed);
+    std::mt19937_64 rng(seed ^ 0xC0FFEEull);
+    std::normal_distribution<double> adc_noise(0.0, cp.noise_counts);
+    for (double x : pull) {
+      const double magnet = m.magnet_mm(x);
+      c.reading.push_back(sim::cable_mm_from_counts(
+          std::round(sim::cable_counts_exact(magnet) + adc_noise(rng))));
+    }
+  }
+  return c;
+}
+
+struct CableScore {
+  double block_rms = 0, session_rms = 0, max_abs = 0, closed_rms = 0, open_rms = 0;
+  double false_open_s = 0, false_closed_s = 0;  // truth closed read > 1 mm; truth > 2 mm read 0
+};
+
+arm::HookOpeningParams g_hook;  // --hook-set name=value: one HookOpeningParams field (tuning)
+
+bool set_hook_param(const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string k = kv.substr(0, eq);
+  const double v = std::atof(kv.c_str() + eq + 1);
+  using H = arm::HookOpeningParams;
+  static const std::pair<const char*, double H::*> fields[] = {
+      {"closed_band_mm", &H::closed_band_mm}, {"settle_s", &H::settle_s},
+      {"settle_span_mm", &H::settle_span_mm}, {"open_detect_mm", &H::open_detect_mm},
+      {"glitch_mm", &H::glitch_mm},           {"noise_tau_s", &H::noise_tau_s},
+      {"settle_rate_mm_s", &H::settle_rate_mm_s}, {"zero_tau_s", &H::zero_tau_s},
+      {"wide_band_mm", &H::wide_band_mm},     {"wide_settle_s", &H::wide_settle_s},
+      {"step_mm", &H::step_mm}};
+  for (const auto& [name, field] : fields) {
+    if (k == name) {
+      g_hook.*field = v;
+      return true;
+    }
+  }
+  return false;
+}
+
+CableScore score_cable(const CableSession& c) {
+  arm::HookOpeningParams hp = g_hook;
+  hp.hook_per_cable = c.hook_per_cable;
+  arm::HookOpening hook(hp, c.rate_hz);
+  std::vector<double> est(c.reading.size());
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    est[k] = hook.update(c.reading[k]);
+    if (std::getenv("CABLE_TRACE") && std::abs(est[k] - c.truth[k]) > std::atof(std::getenv("CABLE_TRACE")))
+      std::printf("  %8.2f s truth %6.2f est %6.2f reading %8.3f zero %8.3f %s noise %.3f steps %ld\n", k / c.rate_hz,
+                  c.truth[k], est[k], c.reading[k], hook.zero_mm(), hook.closed() ? "closed" : "open", hook.noise_mm(), hook.steps());
+  }
+  CableScore s;
+  double all = 0, closed = 0, open = 0, n_closed = 0, n_open = 0, n = 0;
+  for (const auto& [b0, b1] : c.blocks) {
+    double sum = 0;
+    for (std::size_t k = b0; k < b1; ++k) {
+      const double e = est[k] - c.truth[k];
+      sum += e * e;
+      s.max_abs = std::max(s.max_abs, std::abs(e));
+      (c.truth[k] > 0 ? open : closed) += e * e;
+      (c.truth[k] > 0 ? n_open : n_closed) += 1;
+      if (c.truth[k] == 0 && est[k] > 1.0) s.false_open_s += 1 / c.rate_hz;
+      if (c.truth[k] > 2.0 && est[k] == 0) s.false_closed_s += 1 / c.rate_hz;
+    }
+    all += sum;
+    n += static_cast<double>(b1 - b0);
+    s.block_rms += std::sqrt(sum / static_cast<double>(b1 - b0)) / static_cast<double>(c.blocks.size());
+  }
+  s.session_rms = std::sqrt(all / n);
+  s.closed_rms = n_closed > 0 ? std::sqrt(closed / n_closed) : 0;
+  s.open_rms = n_open > 0 ? std::sqrt(open / n_open) : 0;
+  return s;
+}
+
+int cable_accuracy(int seeds, std::uint64_t first, int blocks, bool foreign_pattern, bool verbose) {
+  std::printf("cable model %s, opening pattern %s, HookOpening alone; RMS over each 60-s block\n",
+              g_foreign_cable ? "foreign (ForeignCableParams::draw(seed))" : "own (CS109AV)",
+              foreign_pattern ? "foreign (foreign_hook_pattern)" : "rehab session");
+  std::printf("seed  block-mean  session  closed  open   max    false-open  false-closed\n");
+  CableScore mean;
+  double worst = 0;
+  for (int i = 0; i < seeds; ++i) {
+    const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+    const CableScore s = score_cable(cable_session(seed, blocks, g_foreign_cable, foreign_pattern));
+    std::printf("%4llu  %7.3f mm %7.3f  %6.3f %6.3f %6.2f  %6.1f s  %6.1f s\n",
+                static_cast<unsigned long long>(seed), s.block_rms, s.session_rms, s.closed_rms,
+                s.open_rms, s.max_abs, s.false_open_s, s.false_closed_s);
+    if (verbose && g_foreign_cable)
+      std::printf("      %s\n", foreign_params(seed).summary().c_str());
+    const double sn = static_cast<double>(seeds);
+    mean.block_rms += s.block_rms / sn;
+    mean.session_rms += s.session_rms / sn;
+    mean.closed_rms += s.closed_rms / sn;
+    mean.open_rms += s.open_rms / sn;
+    worst = std::max(worst, s.session_rms);
+  }
+  std::printf("\n| hook opening, %d seeds (%llu..) | mean of block RMS %.3f mm | mean session RMS "
+              "%.3f mm | worst session %.3f mm | closed %.3f / open %.3f mm |\n",
+              seeds, static_cast<unsigned long long>(first), mean.block_rms, mean.session_rms,
+              worst, mean.closed_rms, mean.open_rms);
+  return 0;
 }
 
 struct BlockScore {
@@ -501,7 +687,7 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
 int accuracy(int argc, char** argv) {
   int seeds = 10, blocks = 4;
   std::uint64_t first = 1;
-  bool errors = true, verbose = false, trace = false;
+  bool errors = true, verbose = false, trace = false, cable_only = false, foreign_pattern = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seeds" && i + 1 < argc)
@@ -520,6 +706,19 @@ int accuracy(int argc, char** argv) {
       g_split = true;
     else if (a == "--free-motion")
       g_free_motion = true;
+    else if (a == "--hook-set" && i + 1 < argc && set_hook_param(argv[i + 1]))
+      ++i;
+    else if (a == "--foreign-off" && i + 1 < argc)
+      g_foreign_off.push_back(argv[++i]);
+    else if (a == "--cable")
+      cable_only = true;
+    else if (a == "--cable-model" && i + 1 < argc &&
+             (std::strcmp(argv[i + 1], "own") == 0 || std::strcmp(argv[i + 1], "cs109av") == 0 ||
+              std::strcmp(argv[i + 1], "foreign") == 0))
+      g_foreign_cable = std::strcmp(argv[++i], "foreign") == 0;
+    else if (a == "--cable-pattern" && i + 1 < argc &&
+             (std::strcmp(argv[i + 1], "session") == 0 || std::strcmp(argv[i + 1], "foreign") == 0))
+      foreign_pattern = std::strcmp(argv[++i], "foreign") == 0;
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
       ++i;
     else if (a == "--set" && i + 1 < argc && set_param(argv[i + 1]))
@@ -527,10 +726,13 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion]\n");
+                   "[--verbose] [--trace] [--set param=value] [--free-motion] "
+                   "[--cable-model cs109av|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
+                   "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value]]\n");
       return 2;
     }
   }
+  if (cable_only) return cable_accuracy(seeds, first, blocks, foreign_pattern, verbose);
   if (g_free_motion) return free_motion_accuracy(seeds, first, blocks, errors, verbose);
   std::vector<BlockScore> all;
   for (int i = 0; i < seeds; ++i) {
@@ -621,6 +823,19 @@ int accuracy(int argc, char** argv) {
   }
   return 0;
 }
+
+/// HookOpening::update alone on a foreign-cable session (range 0: 0 = CS109AV, 1 = foreign).
+void BM_HookOpeningUpdate(benchmark::State& state) {
+  const CableSession c = cable_session(1, 2, state.range(0) == 1, false);
+  arm::HookOpening hook(arm::HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(hook.update(c.reading[k]));
+    if (++k == c.reading.size()) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_HookOpeningUpdate)->Arg(0)->Arg(1);
 
 void BM_ArmTrackerUpdate(benchmark::State& state) {
   const SessionData d = generate(1, 1, true);
