@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "armtrack/core/units.hpp"
@@ -22,11 +23,6 @@ void tangents(const Vec3& v, Vec3& u, Vec3& w) {
   w = v.cross(u);
 }
 
-Vec3 rot_z(double a, const Vec3& v) {
-  const double c = std::cos(a), s = std::sin(a);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
-}
-
 struct Model {
   Vec3 j1, j2;
   double h = 0, hr = 0;
@@ -39,123 +35,260 @@ struct Model {
   }
 };
 
-/// The two residuals of one sample (already divided by their σ).
-Eigen::Vector2d residual(const Model& m, const ElbowFitSample& s, double t_ref,
-                         const ElbowFitSigmas& sg) {
-  const double h = m.h + m.hr * (s.t - t_ref);
-  const Vec3 a = s.q1 * m.j1;
-  const Vec3 b = rot_z(h, s.q2 * m.j2);
-  const Vec3 wrel = rot_z(h, s.q2 * s.w2) - s.q1 * s.w1;
-  return {a.dot(b) / sg.orthogonality,
-          wrel.dot(a.cross(b)) / (sg.rate + sg.rate_rel * wrel.norm())};
+/// A sample with its orientations as matrices and its rates in the earths (what the residuals
+/// need, whatever the axes and heading).
+struct Prepared {
+  Eigen::Matrix3d r1, r2;  // sensor → own earth
+  Vec3 w1e, w2e;           // rates in the own earths
+  double t = 0.0;
+};
+
+Prepared prepare(const ElbowFitSample& s) {
+  return {s.q1.toRotationMatrix(), s.q2.toRotationMatrix(), s.q1 * s.w1, s.q2 * s.w2, s.t};
 }
 
-double cost(const Model& m, const std::vector<ElbowFitSample>& v, double t_ref,
+using Jacobian = Eigen::Matrix<double, 2, kParams>;
+
+/// The two residuals of one sample (already divided by their σ) and, if `jac`, their derivatives
+/// by the parameters of Model::moved at 0 (the tangent steps (u, w) of the axes are `tan`).
+Eigen::Vector2d residual(const Model& m, const std::array<Vec3, 4>& tan, const Prepared& s,
+                         double t_ref, const ElbowFitSigmas& sg, Jacobian* jac) {
+  const double dt = s.t - t_ref;
+  const double h = m.h + m.hr * dt;
+  const double c = std::cos(h), sn = std::sin(h);
+  const auto rz = [c, sn](const Vec3& v) {
+    return Vec3(c * v.x() - sn * v.y(), sn * v.x() + c * v.y(), v.z());
+  };
+  const Vec3 a = s.r1 * m.j1;
+  const Vec3 b = rz(s.r2 * m.j2);
+  const Vec3 w2r = rz(s.w2e);
+  const Vec3 wrel = w2r - s.w1e;
+  const Vec3 axb = a.cross(b);
+  const double wn = wrel.norm();
+  const double den = sg.rate + sg.rate_rel * wn;
+  const double num = wrel.dot(axb);
+  const Eigen::Vector2d r(a.dot(b) / sg.orthogonality, num / den);
+  if (jac == nullptr) return r;
+  Jacobian& J = *jac;
+  const double so = sg.orthogonality;
+  const Vec3 da0 = s.r1 * tan[0], da1 = s.r1 * tan[1];
+  const Vec3 db2 = rz(s.r2 * tan[2]), db3 = rz(s.r2 * tan[3]);
+  const Vec3 db_h(-b.y(), b.x(), 0.0);        // d b / d heading = z × b
+  const Vec3 dw_h(-w2r.y(), w2r.x(), 0.0);    // d wrel / d heading
+  const double dden_h = wn > 0 ? sg.rate_rel * wrel.dot(dw_h) / wn : 0.0;
+  J(0, 0) = da0.dot(b) / so;
+  J(0, 1) = da1.dot(b) / so;
+  J(0, 2) = a.dot(db2) / so;
+  J(0, 3) = a.dot(db3) / so;
+  J(0, 4) = a.dot(db_h) / so;
+  J(1, 0) = wrel.dot(da0.cross(b)) / den;
+  J(1, 1) = wrel.dot(da1.cross(b)) / den;
+  J(1, 2) = wrel.dot(a.cross(db2)) / den;
+  J(1, 3) = wrel.dot(a.cross(db3)) / den;
+  J(1, 4) = (dw_h.dot(axb) + wrel.dot(a.cross(db_h))) / den - num * dden_h / (den * den);
+  J.col(5) = J.col(4) * dt;
+  return r;
+}
+
+std::array<Vec3, 4> tangents_of(const Model& m) {
+  std::array<Vec3, 4> t;
+  tangents(m.j1, t[0], t[1]);
+  tangents(m.j2, t[2], t[3]);
+  return t;
+}
+
+double cost(const Model& m, const std::vector<Prepared>& v, double t_ref,
             const ElbowFitSigmas& sg) {
+  const std::array<Vec3, 4> tan{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   double c = 0;
-  for (const auto& s : v) c += residual(m, s, t_ref, sg).squaredNorm();
+  for (const auto& s : v) c += residual(m, tan, s, t_ref, sg, nullptr).squaredNorm();
   return c;
 }
 
-/// Levenberg–Marquardt from `m`; returns the cost and the final normal matrix in `info`.
-double refine(Model& m, const std::vector<ElbowFitSample>& v, double t_ref,
-              const ElbowFitSigmas& sg, Eigen::Matrix<double, kParams, kParams>& info) {
-  constexpr double kStep = 1e-6;
-  double c = cost(m, v, t_ref, sg);
+/// Levenberg–Marquardt from one start, a pass at a time (a pass = one sweep over the samples).
+struct Run {
+  Model m;
+  double c = 0.0;
   double lambda = 1e-3;
-  for (int it = 0; it < kIterations; ++it) {
-    Eigen::Matrix<double, kParams, kParams> jtj = Eigen::Matrix<double, kParams, kParams>::Zero();
-    Eigen::Matrix<double, kParams, 1> jtr = Eigen::Matrix<double, kParams, 1>::Zero();
-    std::array<Model, kParams> plus;
-    for (int k = 0; k < kParams; ++k) {
-      Eigen::Matrix<double, kParams, 1> d = Eigen::Matrix<double, kParams, 1>::Zero();
-      d[k] = kStep;
-      plus[static_cast<std::size_t>(k)] = m.moved(d);
+  int it = 0, tries = 0;
+  bool started = false, have_normal = false, done = false;
+  Eigen::Matrix<double, kParams, kParams> jtj = Eigen::Matrix<double, kParams, kParams>::Zero();
+  Eigen::Matrix<double, kParams, kParams> info = Eigen::Matrix<double, kParams, kParams>::Zero();
+  Eigen::Matrix<double, kParams, 1> jtr = Eigen::Matrix<double, kParams, 1>::Zero();
+
+  void pass(const std::vector<Prepared>& v, double t_ref, const ElbowFitSigmas& sg) {
+    if (!started) {
+      c = cost(m, v, t_ref, sg);
+      started = true;
+      return;
     }
-    for (const auto& s : v) {
-      const Eigen::Vector2d r = residual(m, s, t_ref, sg);
-      Eigen::Matrix<double, 2, kParams> J;
-      for (int k = 0; k < kParams; ++k)
-        J.col(k) = (residual(plus[static_cast<std::size_t>(k)], s, t_ref, sg) - r) / kStep;
-      jtj += J.transpose() * J;
-      jtr += J.transpose() * r;
-    }
-    info = jtj;
-    bool improved = false;
-    for (int tries = 0; tries < 6 && !improved; ++tries) {
-      Eigen::Matrix<double, kParams, kParams> a = jtj;
-      a.diagonal() *= 1.0 + lambda;
-      const Eigen::Matrix<double, kParams, 1> d = a.ldlt().solve(-jtr);
-      const Model n = m.moved(d);
-      const double cn = cost(n, v, t_ref, sg);
-      if (cn < c) {
-        const bool converged = c - cn < 1e-6 * c;
-        m = n;
-        c = cn;
-        lambda = std::max(1e-6, lambda * 0.3);
-        improved = true;
-        if (converged) return c;
-      } else {
-        lambda *= 10.0;
+    if (!have_normal) {
+      jtj.setZero();
+      jtr.setZero();
+      const std::array<Vec3, 4> tan = tangents_of(m);
+      Jacobian J;
+      for (const auto& s : v) {
+        const Eigen::Vector2d r = residual(m, tan, s, t_ref, sg, &J);
+        jtj.noalias() += J.transpose() * J;
+        jtr.noalias() += J.transpose() * r;
       }
+      info = jtj;
+      have_normal = true;
+      tries = 0;
+      return;
     }
-    if (!improved) break;
+    Eigen::Matrix<double, kParams, kParams> a = jtj;
+    a.diagonal() *= 1.0 + lambda;
+    const Eigen::Matrix<double, kParams, 1> d = a.ldlt().solve(-jtr);
+    const Model n = m.moved(d);
+    const double cn = cost(n, v, t_ref, sg);
+    if (cn < c) {
+      const bool converged = c - cn < 1e-6 * c;
+      m = n;
+      c = cn;
+      lambda = std::max(1e-6, lambda * 0.3);
+      have_normal = false;
+      done = converged || ++it >= kIterations;
+    } else {
+      lambda *= 10.0;
+      done = ++tries >= 6;
+    }
   }
-  return c;
+};
+
+ElbowAxesEstimate estimate_of(const Run& r, double t_ref, double n_res, double correlated) {
+  ElbowAxesEstimate out;
+  out.valid = true;
+  out.j1 = r.m.j1;
+  out.j2 = r.m.j2;
+  out.heading = std::remainder(r.m.h, 2 * units::kPi);
+  out.heading_rate = r.m.hr;
+  out.t_ref = t_ref;
+  out.cost = r.c / n_res;
+  // Covariance from the information, the residuals' σ scaled up if the fit is worse than
+  // them, and consecutive samples counted as one per `correlated`.
+  const double scale = std::max(1.0, out.cost) * std::max(1.0, correlated);
+  const Eigen::Matrix<double, kParams, kParams> cov = r.info.inverse() * scale;
+  if (cov.allFinite()) {
+    const double s1 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(0, 0))
+                          .eigenvalues()
+                          .maxCoeff();
+    const double s2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(2, 2))
+                          .eigenvalues()
+                          .maxCoeff();
+    out.axis_sigma = std::sqrt(std::max({s1, s2, 0.0}));
+    out.heading_sigma = std::sqrt(std::max(cov(4, 4), 0.0));
+  }
+  return out;
 }
 
 }  // namespace
+
+struct ElbowAxesFit::State {
+  std::vector<Prepared> v;
+  ElbowFitSigmas sg;
+  double t_ref = 0.0, correlated = 1.0;
+  std::vector<Run> runs;
+  std::size_t current = 0, evaluations = 0;
+  bool running = false;
+  std::vector<ElbowAxesEstimate> minima;
+
+  void finish() {
+    running = false;
+    minima.clear();
+    const double n_res = 2.0 * static_cast<double>(v.size());
+    for (const Run& r : runs) {
+      const ElbowAxesEstimate out = estimate_of(r, t_ref, n_res, correlated);
+      // Distinct minima only (the same axes up to sign and the same heading).
+      bool seen = false;
+      for (const auto& o : minima)
+        seen |= std::abs(o.j1.dot(out.j1)) > 0.999 && std::abs(o.j2.dot(out.j2)) > 0.999 &&
+                std::abs(std::remainder(o.heading - out.heading, 2 * units::kPi)) < 0.05;
+      if (!seen) minima.push_back(out);
+    }
+    std::sort(minima.begin(), minima.end(), [](const ElbowAxesEstimate& a,
+                                               const ElbowAxesEstimate& b) {
+      return a.cost < b.cost;
+    });
+    runs.clear();
+    v.clear();
+  }
+};
+
+ElbowAxesFit::ElbowAxesFit() : s_(std::make_unique<State>()) {}
+ElbowAxesFit::~ElbowAxesFit() = default;
+ElbowAxesFit::ElbowAxesFit(ElbowAxesFit&&) noexcept = default;
+ElbowAxesFit& ElbowAxesFit::operator=(ElbowAxesFit&&) noexcept = default;
+
+void ElbowAxesFit::start(const std::vector<ElbowFitSample>& samples, const Vec3& j1_0,
+                         const Vec3& j2_0, const ElbowAxesEstimate& guess, double correlated,
+                         const ElbowFitSigmas& sigmas, bool all_starts) {
+  State& st = *s_;
+  st.minima.clear();
+  st.runs.clear();
+  st.v.clear();
+  st.current = 0;
+  st.evaluations = 0;
+  st.running = false;
+  if (samples.size() < kMinSamples) return;
+  st.sg = sigmas;
+  st.correlated = correlated;
+  st.t_ref = 0.5 * (samples.front().t + samples.back().t);
+  st.v.reserve(samples.size());
+  for (const auto& x : samples) st.v.push_back(prepare(x));
+  if (guess.valid) {
+    Run r;
+    r.m = {guess.j1, guess.j2, guess.heading + guess.heading_rate * (st.t_ref - guess.t_ref),
+           guess.heading_rate};
+    st.runs.push_back(r);
+  }
+  if (all_starts || !guess.valid) {
+    for (int k = 0; k < kHeadingStarts; ++k) {
+      Run r;
+      r.m = {j1_0.normalized(), j2_0.normalized(), 2 * units::kPi * k / kHeadingStarts, 0};
+      st.runs.push_back(r);
+    }
+  }
+  st.running = true;
+}
+
+bool ElbowAxesFit::step(std::size_t budget) {
+  State& st = *s_;
+  std::size_t spent = 0;
+  while (st.running) {
+    Run& r = st.runs[st.current];
+    const std::size_t cost = st.v.size() * (r.started && !r.have_normal ? 2 : 1);
+    if (spent > 0 && spent + cost > budget) break;
+    r.pass(st.v, st.t_ref, st.sg);
+    spent += cost;
+    if (r.done && ++st.current == st.runs.size()) st.finish();
+  }
+  st.evaluations += spent;
+  return done();
+}
+
+bool ElbowAxesFit::running() const {
+  return s_->running;
+}
+bool ElbowAxesFit::done() const {
+  return !s_->running && !s_->minima.empty();
+}
+std::size_t ElbowAxesFit::evaluations() const {
+  return s_->evaluations;
+}
+const std::vector<ElbowAxesEstimate>& ElbowAxesFit::minima() const {
+  return s_->minima;
+}
 
 std::vector<ElbowAxesEstimate> estimate_elbow_axes(const std::vector<ElbowFitSample>& samples,
                                                    const Vec3& j1_0, const Vec3& j2_0,
                                                    const ElbowAxesEstimate& guess,
                                                    double correlated,
                                                    const ElbowFitSigmas& sigmas) {
-  std::vector<ElbowAxesEstimate> all;
-  if (samples.size() < kMinSamples) return all;
-  const double t_ref = 0.5 * (samples.front().t + samples.back().t);
-  std::vector<Model> starts;
-  if (guess.valid)
-    starts.push_back({guess.j1, guess.j2, guess.heading + guess.heading_rate * (t_ref - guess.t_ref),
-                      guess.heading_rate});
-  for (int k = 0; k < kHeadingStarts; ++k)
-    starts.push_back({j1_0.normalized(), j2_0.normalized(), 2 * units::kPi * k / kHeadingStarts, 0});
-  const double n_res = 2.0 * static_cast<double>(samples.size());
-  for (Model m : starts) {
-    Eigen::Matrix<double, kParams, kParams> info = Eigen::Matrix<double, kParams, kParams>::Zero();
-    const double c = refine(m, samples, t_ref, sigmas, info);
-    ElbowAxesEstimate out;
-    out.valid = true;
-    out.j1 = m.j1;
-    out.j2 = m.j2;
-    out.heading = std::remainder(m.h, 2 * units::kPi);
-    out.heading_rate = m.hr;
-    out.t_ref = t_ref;
-    out.cost = c / n_res;
-    // Covariance from the information, the residuals' σ scaled up if the fit is worse than
-    // them, and consecutive samples counted as one per `correlated`.
-    const double scale = std::max(1.0, out.cost) * std::max(1.0, correlated);
-    const Eigen::Matrix<double, kParams, kParams> cov = info.inverse() * scale;
-    if (cov.allFinite()) {
-      const double s1 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(0, 0))
-                            .eigenvalues()
-                            .maxCoeff();
-      const double s2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(2, 2))
-                            .eigenvalues()
-                            .maxCoeff();
-      out.axis_sigma = std::sqrt(std::max({s1, s2, 0.0}));
-      out.heading_sigma = std::sqrt(std::max(cov(4, 4), 0.0));
-    }
-    // Distinct minima only (the same axes up to sign and the same heading).
-    bool seen = false;
-    for (const auto& o : all)
-      seen |= std::abs(o.j1.dot(out.j1)) > 0.999 && std::abs(o.j2.dot(out.j2)) > 0.999 &&
-              std::abs(std::remainder(o.heading - out.heading, 2 * units::kPi)) < 0.05;
-    if (!seen) all.push_back(out);
-  }
-  std::sort(all.begin(), all.end(),
-            [](const ElbowAxesEstimate& a, const ElbowAxesEstimate& b) { return a.cost < b.cost; });
-  return all;
+  ElbowAxesFit fit;
+  fit.start(samples, j1_0, j2_0, guess, correlated, sigmas);
+  fit.step(static_cast<std::size_t>(-1));
+  return fit.minima();
 }
 
 }  // namespace armtrack::arm

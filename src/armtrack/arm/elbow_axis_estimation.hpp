@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "armtrack/core/rotation.hpp"
@@ -47,6 +48,36 @@ struct ElbowFitSigmas {
 /// `correlated` consecutive samples count as one in the σ's. Fewer than 50 samples: invalid.
 /// The minima of all starts, lowest cost first (distinct ones: local minima exist, e.g. where
 /// the motion leaves the fit ambiguous; the caller can test each against more physics).
+/// The same fit in slices of bounded work, for a caller that must not stall: `start()` takes the
+/// samples, each `step(budget)` runs Levenberg–Marquardt passes until about `budget` sample
+/// evaluations are spent (at least one pass: ≤ 2 evaluations per sample), `done()` then
+/// `minima()` is what estimate_elbow_axes returns. The work depends on the data only, never on
+/// time, so the slices give the same result whatever `budget` is.
+class ElbowAxesFit {
+ public:
+  ElbowAxesFit();
+  ~ElbowAxesFit();
+  ElbowAxesFit(ElbowAxesFit&&) noexcept;
+  ElbowAxesFit& operator=(ElbowAxesFit&&) noexcept;
+
+  /// `all_starts` false: from `guess` alone (when valid; else from all starts), the cheap
+  /// refinement of a known minimum.
+  void start(const std::vector<ElbowFitSample>& samples, const Vec3& j1_0, const Vec3& j2_0,
+             const ElbowAxesEstimate& guess, double correlated, const ElbowFitSigmas& sigmas = {},
+             bool all_starts = true);
+  /// Returns done().
+  bool step(std::size_t budget);
+  bool running() const;
+  bool done() const;
+  /// Sample evaluations spent since start() (the work the fit cost).
+  std::size_t evaluations() const;
+  const std::vector<ElbowAxesEstimate>& minima() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
 std::vector<ElbowAxesEstimate> estimate_elbow_axes(const std::vector<ElbowFitSample>& samples,
                                                    const Vec3& j1_0, const Vec3& j2_0,
                                                    const ElbowAxesEstimate& guess,
@@ -57,6 +88,12 @@ struct ElbowFreeMotionParams {
   double motion_rate = 0.3;          ///< a sample is informative when either segment turns faster, rad/s
   double min_motion_s = 3.0;         ///< informative motion needed before the first fit, s
   double estimate_interval_s = 0.5;  ///< re-fit period while calibrating, s
+  /// The fit from all starts (8 headings and the last estimate) at most this often, s; between,
+  /// from the last estimate alone (a known minimum refined on the new window).
+  double all_starts_interval_s = 4.0;
+  /// Work of the fits per sample pair, sample evaluations (ElbowAxesFit::step): a fit runs in
+  /// slices over the samples that follow its snapshot, the tracker's cost per sample stays bounded.
+  std::size_t fit_budget = 800;
   /// Fit window, s: the filters' relative heading is modelled as drifting linearly within it.
   double window_s = 20.0;
   std::size_t samples_max = 400;     ///< informative samples fitted (thinned evenly beyond)

@@ -70,14 +70,21 @@ bool ElbowFreeMotionCalibrator::update(const TwoImuSample& s) {
   const auto cap = static_cast<std::size_t>(std::max(p_.window_s, p_.replay_s) * config_.rate_hz);
   while (buf_.size() > cap) buf_.pop_front();
   if (e.w1.norm() > p_.motion_rate || e.w2.norm() > p_.motion_rate) ++informative_;
-  if (++since_estimate_ >= static_cast<std::size_t>(p_.estimate_interval_s * config_.rate_hz)) {
+  ++since_all_starts_;
+  ++since_estimate_;
+  // A fit runs in slices over the samples after its snapshot; the next starts on the sample
+  // after it ends, at the earliest estimate_interval_s after the last one started.
+  if (fit_.running()) {
+    if (fit_.step(p_.fit_budget)) conclude_fit();
+  } else if (since_estimate_ >=
+             static_cast<std::size_t>(p_.estimate_interval_s * config_.rate_hz)) {
     since_estimate_ = 0;
-    estimate();
+    start_fit();
   }
   return result_.done;
 }
 
-void ElbowFreeMotionCalibrator::estimate() {
+void ElbowFreeMotionCalibrator::start_fit() {
   const double motion_conf =
       std::min(1.0, static_cast<double>(informative_) / (p_.min_motion_s * config_.rate_hz));
   if (motion_conf < 1.0) {
@@ -93,23 +100,44 @@ void ElbowFreeMotionCalibrator::estimate() {
       idx.push_back(i);
   const std::size_t stride = std::max<std::size_t>(1, (idx.size() + p_.samples_max - 1) /
                                                           p_.samples_max);
+  // The angular acceleration of the lever-arm fit: least-squares slope of the rate over ±3
+  // samples.
+  const auto alpha_at = [&](std::size_t i, int k) {
+    Vec3 a = Vec3::Zero();
+    for (std::size_t j = 1; j <= kAlphaHalf; ++j)
+      a += static_cast<double>(j) * (k == 0 ? Vec3(buf_[i + j].w1 - buf_[i - j].w1)
+                                            : Vec3(buf_[i + j].w2 - buf_[i - j].w2));
+    return Vec3(a * (config_.rate_hz / kAlphaSumJ2));
+  };
+  const Vec3 g_earth(0, 0, units::kStandardGravity);
   std::vector<ElbowFitSample> fit;
+  lever_.clear();
   for (std::size_t k = 0; k < idx.size(); k += stride) {
     const Entry& e = buf_[idx[k]];
     fit.push_back({e.q1, e.q2, e.w1, e.w2, e.t});
+    lever_.push_back({e.q1, e.q2, e.w1, e.w2, alpha_at(idx[k], 0), alpha_at(idx[k], 1),
+                      e.s.acc[1] - e.q2.conjugate() * g_earth, e.t});
   }
-  const double corr =
-      std::max(1.0, p_.correlation_s * config_.rate_hz / static_cast<double>(stride));
+  fit_corr_ = std::max(1.0, p_.correlation_s * config_.rate_hz / static_cast<double>(stride));
+  const bool all_starts =
+      !axes_.valid ||
+      since_all_starts_ >= static_cast<std::size_t>(p_.all_starts_interval_s * config_.rate_hz);
+  if (all_starts) since_all_starts_ = 0;
   const Vec3 j1_0 = config_.upper_arm.mounting.row(0).transpose();
   const Vec3 j2_0 = config_.forearm.mounting.row(2).transpose();
-  const std::vector<ElbowAxesEstimate> candidates =
-      estimate_elbow_axes(fit, j1_0, j2_0, axes_, corr, p_.sigmas);
+  fit_.start(fit, j1_0, j2_0, axes_, fit_corr_, p_.sigmas, all_starts);
+  if (!fit_.running()) conclude_fit();
+}
+
+void ElbowFreeMotionCalibrator::conclude_fit() {
+  const Vec3 j1_0 = config_.upper_arm.mounting.row(0).transpose();
+  const Vec3 j2_0 = config_.forearm.mounting.row(2).transpose();
   // The lowest-cost minimum whose elbow lies where arm.json's upper-arm length puts it.
   bool plausible = false;
-  for (ElbowAxesEstimate c : candidates) {
+  for (ElbowAxesEstimate c : fit_.minima()) {
     if (c.j1.dot(j1_0) < 0) c.j1 = -c.j1;
     if (c.j2.dot(j2_0) < 0) c.j2 = -c.j2;
-    fit_elbow_position(c, idx, stride, corr);
+    fit_elbow_position(c);
     const Vec3 re_perp = elbow_position_ - elbow_position_.dot(c.j1) * c.j1;
     if (std::abs(re_perp.norm() / config_.upper_arm.length_m - 1.0) <= p_.length_tolerance) {
       axes_ = c;
@@ -117,6 +145,7 @@ void ElbowFreeMotionCalibrator::estimate() {
       break;
     }
   }
+  lever_.clear();
   if (!plausible) {
     // None fits the arm: start the next fit afresh from the nominal axes.
     axes_ = ElbowAxesEstimate{};
@@ -131,9 +160,7 @@ void ElbowFreeMotionCalibrator::estimate() {
   if (conf >= 1.0) finish();
 }
 
-void ElbowFreeMotionCalibrator::fit_elbow_position(const ElbowAxesEstimate& axes,
-                                                   const std::vector<std::size_t>& idx,
-                                                   std::size_t stride, double corr) {
+void ElbowFreeMotionCalibrator::fit_elbow_position(const ElbowAxesEstimate& axes) {
   // The elbow's position in the upper arm's sensor frame, r_e (Seel et al. 2012's joint
   // position, with the shoulder fixed): the forearm sensor's acceleration (specific force minus
   // gravity, its frame) = R21·(α1 × r_e + ω1 × (ω1 × r_e)) + α2 × r2 + ω2 × (ω2 × r2) + b2,
@@ -144,30 +171,19 @@ void ElbowFreeMotionCalibrator::fit_elbow_position(const ElbowAxesEstimate& axes
   constexpr int kN = 9;
   Eigen::Matrix<double, kN, kN> ata = Eigen::Matrix<double, kN, kN>::Zero();
   Eigen::Matrix<double, kN, 1> aty = Eigen::Matrix<double, kN, 1>::Zero();
-  const Vec3 g_earth(0, 0, units::kStandardGravity);
-  const auto alpha_at = [&](std::size_t i, int k) {
-    Vec3 a = Vec3::Zero();
-    for (std::size_t j = 1; j <= kAlphaHalf; ++j)
-      a += static_cast<double>(j) * (k == 0 ? Vec3(buf_[i + j].w1 - buf_[i - j].w1)
-                                            : Vec3(buf_[i + j].w2 - buf_[i - j].w2));
-    return Vec3(a * (config_.rate_hz / kAlphaSumJ2));
-  };
-  for (std::size_t k = 0; k < idx.size(); k += stride) {
-    const Entry& e = buf_[idx[k]];
-    const Vec3 a1 = alpha_at(idx[k], 0), a2 = alpha_at(idx[k], 1);
+  for (const LeverSample& e : lever_) {
     const double h = axes.heading + axes.heading_rate * (e.t - axes.t_ref);
     const Eigen::Matrix3d r21 =
         (e.q2.conjugate() * quat_about_z(-h) * e.q1).toRotationMatrix();
     Eigen::Matrix<double, 3, kN> a;
-    a.leftCols<3>() = r21 * (skew(a1) + skew(e.w1) * skew(e.w1));
-    a.middleCols<3>(3) = skew(a2) + skew(e.w2) * skew(e.w2);
+    a.leftCols<3>() = r21 * (skew(e.a1) + skew(e.w1) * skew(e.w1));
+    a.middleCols<3>(3) = skew(e.a2) + skew(e.w2) * skew(e.w2);
     a.rightCols<3>() = Eigen::Matrix3d::Identity();
-    const Vec3 y = e.s.acc[1] - e.q2.conjugate() * g_earth;
     ata += a.transpose() * a;
-    aty += a.transpose() * y;
+    aty += a.transpose() * e.y;
   }
   const Eigen::Matrix<double, kN, kN> cov =
-      ata.inverse() * (p_.lever_acc_sigma * p_.lever_acc_sigma * corr);
+      ata.inverse() * (p_.lever_acc_sigma * p_.lever_acc_sigma * fit_corr_);
   const Eigen::Matrix<double, kN, 1> x = ata.ldlt().solve(aty);
   const Vec3 r = x.head<3>();
   const Vec3& j1 = axes.j1;

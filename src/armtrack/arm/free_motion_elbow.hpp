@@ -57,18 +57,29 @@ class ElbowFreeMotionCalibrator {
     Vec3 w1, w2;  // bias-corrected rates
     double t;
   };
-  void estimate();
-  /// Fits elbow_position_, long_axis_ and long_sigma_ over the buffered samples `idx` (every
-  /// `stride`-th) with these axes and heading.
-  void fit_elbow_position(const ElbowAxesEstimate& axes, const std::vector<std::size_t>& idx,
-                          std::size_t stride, double corr);
+  /// What the lever-arm fit needs of one fitted sample (taken when the fit starts).
+  struct LeverSample {
+    Quat q1, q2;
+    Vec3 w1, w2, a1, a2;  // rates and angular accelerations, sensor frames
+    Vec3 y;               // the forearm sensor's acceleration (specific force − gravity)
+    double t;
+  };
+  /// Takes the window's informative samples and starts the axes fit on them.
+  void start_fit();
+  /// After the axes fit: the plausibility of its minima, the confidence, finish() if confident.
+  void conclude_fit();
+  /// Fits elbow_position_, long_axis_ and long_sigma_ over `lever_` with these axes and heading.
+  void fit_elbow_position(const ElbowAxesEstimate& axes);
   void finish();
 
   ArmConfig config_;
   ElbowFreeMotionParams p_;
   std::array<std::unique_ptr<fusion::Vqf>, 2> filter_;
   std::deque<Entry> buf_;
-  std::size_t samples_ = 0, since_estimate_ = 0, informative_ = 0;
+  std::size_t samples_ = 0, since_estimate_ = 0, since_all_starts_ = 0, informative_ = 0;
+  ElbowAxesFit fit_;                 // the axes fit in progress (in slices, fit_budget a sample)
+  std::vector<LeverSample> lever_;   // its samples for the lever-arm fit
+  double fit_corr_ = 1.0;            // its samples counted as one in the σ's
   ElbowAxesEstimate axes_;
   Vec3 long_axis_ = Vec3::UnitZ();  // upper arm segment z, sensor frame
   Vec3 elbow_position_ = Vec3::Zero();  // elbow centre, upper arm sensor frame, m
