@@ -3,7 +3,8 @@
 //
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
 //   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
-//                                              per block after the calibration became confident)
+//                                              per block after the calibration became confident;
+//                                              --trace-calibration: each fit's criteria)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -176,6 +177,25 @@ bool set_param(const std::string& kv) {
   for (const F& f : fields) {
     if (k == f.name) {
       (f.field ? g_params.*(f.field) : g_params.ekf.*(f.ekf_field)) = v;
+      return true;
+    }
+  }
+  // The flexion-pronation free-motion start (ElbowFreeMotionParams), prefixed "fm.".
+  using M = arm::ElbowFreeMotionParams;
+  static const std::pair<const char*, double M::*> fm_fields[] = {
+      {"fm.min_motion_s", &M::min_motion_s},
+      {"fm.estimate_interval_s", &M::estimate_interval_s},
+      {"fm.all_starts_interval_s", &M::all_starts_interval_s},
+      {"fm.window_s", &M::window_s},
+      {"fm.lever_acc_sigma", &M::lever_acc_sigma},
+      {"fm.axis_sigma_max", &M::axis_sigma_max},
+      {"fm.heading_sigma_max", &M::heading_sigma_max},
+      {"fm.length_tolerance", &M::length_tolerance},
+      {"fm.long_axis_sigma_max", &M::long_axis_sigma_max},
+      {"fm.replay_s", &M::replay_s}};
+  for (const auto& [name, field] : fm_fields) {
+    if (k == name) {
+      g_params.free_motion_elbow.*field = v;
       return true;
     }
   }
@@ -376,12 +396,24 @@ struct FreeMotionScore {
 };
 
 bool g_verbose_fm = false;
+bool g_trace_calibration = false;  // --trace-calibration: every fit's criteria of confidence
 FreeMotionScore score_free_motion(const SessionData& d) {
   FreeMotionScore out;
   arm::ArmTracker tracker(d.config, g_params);
   const std::size_t n = d.ua.size();
   std::vector<arm::ArmPose> poses(n);
-  for (std::size_t k = 0; k < n; ++k) poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
+  std::size_t fits = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
+    const auto* c = tracker.free_motion_elbow();
+    if (!g_trace_calibration || c == nullptr || c->last_fit().fits == fits) continue;
+    const arm::ElbowFitReport& r = c->last_fit();
+    fits = r.fits;
+    std::printf("  fit %3zu t %5.1f s motion %5.1f s length %.2f %s axis σ %.3f heading σ %.3f "
+                "long σ %.3f\n",
+                r.fits, r.t, r.motion_s, r.length_ratio, r.plausible ? "ok " : "off", r.axis_sigma,
+                r.heading_sigma, r.long_sigma);
+  }
   if (!tracker.calibration().done) {
     out.t_calib = kNaN;
     return out;
@@ -520,6 +552,8 @@ int accuracy(int argc, char** argv) {
       g_split = true;
     else if (a == "--free-motion")
       g_free_motion = true;
+    else if (a == "--trace-calibration")
+      g_trace_calibration = true;
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
       ++i;
     else if (a == "--set" && i + 1 < argc && set_param(argv[i + 1]))
@@ -527,7 +561,8 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion]\n");
+                   "[--verbose] [--trace] [--set param=value] [--free-motion "
+                   "[--trace-calibration]]\n");
       return 2;
     }
   }

@@ -1,5 +1,6 @@
 #include "armtrack/arm/arm_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 
@@ -15,10 +16,22 @@ namespace armtrack::arm {
 namespace {
 
 /// Half-width of the centred derivative that gives the filter each sample's angular
-/// acceleration, samples: ±3 (wider smooths more but delays the pose more).
+/// acceleration, samples: ±3 (wider smooths more but delays the pose more), or the
+/// flexion-pronation free-motion start's own (ElbowFreeMotionParams::alpha_half_width).
 constexpr int kAlphaHalf = 3;
-/// Σ j² over j = −kAlphaHalf … kAlphaHalf, the denominator of that least-squares slope.
-constexpr double kAlphaSumJ2 = kAlphaHalf * (kAlphaHalf + 1) * (2 * kAlphaHalf + 1) / 3;
+
+/// The least-squares slope's half-width on this path, samples (at most the feed's delay, so that
+/// the samples after the one processed are there and the pose is not delayed further).
+int alpha_half_width(const ArmConfig& c, const ArmTrackerParams& p) {
+  if (c.start != "free-motion" || c.elbow != "flexion-pronation") return kAlphaHalf;
+  const auto delay = static_cast<int>(std::round(0.5 * p.rest_window_s * c.rate_hz));
+  return std::clamp(p.free_motion_elbow.alpha_half_width, 1, std::max(1, delay));
+}
+
+/// Σ j² over j = −m … m, the denominator of that least-squares slope.
+double alpha_sum_j2(int m) {
+  return m * (m + 1) * (2 * m + 1) / 3.0;
+}
 /// 1σ of a sensor position from arm.json ("sensor_position_m" measured to the centimetre), m.
 constexpr double kSensorPositionSigmaMeasured = 0.02;
 /// 1σ of the default position (half-way down the bone, 4 cm off it, a guess) when arm.json gives
@@ -45,8 +58,10 @@ Quat small_rotation(const Vec3& rv) {
 TwoSegmentEkfParams ekf_params(const ArmConfig& c, const ArmTrackerParams& p) {
   TwoSegmentEkfParams e = p.ekf;
   e.rate_hz = c.rate_hz;
-  // The centred derivative over ±3 samples averages the white gyro noise: σ_α = σ_ω/(√28·Δt).
-  e.alpha_sigma = p.ekf.gyro_noise * std::sqrt(c.rate_hz) * c.rate_hz / std::sqrt(kAlphaSumJ2);
+  // The centred derivative over ±m samples averages the white gyro noise:
+  // σ_α = σ_ω/(√(Σ j²)·Δt) (√28 for ±3).
+  e.alpha_sigma = p.ekf.gyro_noise * std::sqrt(c.rate_hz) * c.rate_hz /
+                  std::sqrt(alpha_sum_j2(alpha_half_width(c, p)));
   return e;
 }
 
@@ -62,6 +77,7 @@ struct ArmTracker::Impl {
              RestDetector(tracking_rest_params(p), c.rate_hz)},
         // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
+        alpha_half(alpha_half_width(c, p)),
         hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
     if (c.start == "free-motion" && c.elbow == "flexion-pronation")
       elbow_free = std::make_unique<ElbowFreeMotionCalibrator>(c, p.free_motion_elbow);
@@ -178,7 +194,7 @@ struct ArmTracker::Impl {
       for (int k = 0; k < 2; ++k) {
         Vec3 num = Vec3::Zero();
         double den = 0.0;
-        for (int j = -kAlphaHalf; j <= kAlphaHalf; ++j) {
+        for (int j = -alpha_half; j <= alpha_half; ++j) {
           const long idx = static_cast<long>(i0) + j;
           if (idx < 0 || idx >= static_cast<long>(delayed.size())) continue;
           num += j * delayed[static_cast<std::size_t>(idx)].gyr[k];
@@ -188,7 +204,7 @@ struct ArmTracker::Impl {
       }
       ekf.update(delayed[i0].gyr, delayed[i0].acc, alpha, quiet);
       fed_gyr = delayed[i0].gyr;
-      while (delayed.size() > delay + kAlphaHalf) delayed.pop_front();
+      while (delayed.size() > delay + static_cast<std::size_t>(alpha_half)) delayed.pop_front();
     }
     pose.at_rest = quiet;
   }
@@ -254,8 +270,9 @@ struct ArmTracker::Impl {
   StartProtocolCalibrator calibrator;
   TwoSegmentEkf ekf;
   std::array<RestDetector, 2> rest;
-  std::deque<TwoImuSample> delayed;  // the last delay + kAlphaHalf samples
+  std::deque<TwoImuSample> delayed;  // the last delay + alpha_half samples
   std::size_t delay;
+  int alpha_half;  // samples each side of the angular acceleration's slope
   std::array<Vec3, 2> fed_gyr{};
   HookOpening hook;
   ArmPose pose;

@@ -119,8 +119,13 @@ struct ElbowFreeMotionParams {
   /// observable from motion; a strap put on by hand, ±15°), rad.
   double pronation_zero_sigma = 0.26;
   /// The two-segment filter starts this far back and replays to the present, s (its mounting,
-  /// bias and lever-arm states converge on motion already seen).
-  double replay_s = 10.0;
+  /// bias and lever-arm states converge on motion already seen): the fit's window.
+  double replay_s = 20.0;
+  /// On this path the two-segment filter's angular accelerations are the least-squares slope of
+  /// the gyro over ± this many samples (the scripted path's ±3 leave the white noise in them,
+  /// which biases the filter's lever-arm model, and with it the upper arm's mounting about its
+  /// flexion axis; at most the tracker's feed delay of half a rest window, so no added latency).
+  int alpha_half_width = 8;
 };
 
 }  // namespace armtrack::arm

@@ -134,18 +134,28 @@ void ElbowFreeMotionCalibrator::conclude_fit() {
   const Vec3 j2_0 = config_.forearm.mounting.row(2).transpose();
   // The lowest-cost minimum whose elbow lies where arm.json's upper-arm length puts it.
   bool plausible = false;
+  ++report_.fits;
+  report_.t = buf_.back().t;
+  report_.motion_s = static_cast<double>(informative_) / config_.rate_hz;
+  report_.length_ratio = 0.0;
   for (ElbowAxesEstimate c : fit_.minima()) {
     if (c.j1.dot(j1_0) < 0) c.j1 = -c.j1;
     if (c.j2.dot(j2_0) < 0) c.j2 = -c.j2;
     fit_elbow_position(c);
     const Vec3 re_perp = elbow_position_ - elbow_position_.dot(c.j1) * c.j1;
-    if (std::abs(re_perp.norm() / config_.upper_arm.length_m - 1.0) <= p_.length_tolerance) {
+    const double ratio = re_perp.norm() / config_.upper_arm.length_m;
+    if (report_.length_ratio == 0.0) report_.length_ratio = ratio;
+    if (std::abs(ratio - 1.0) <= p_.length_tolerance) {
       axes_ = c;
       plausible = true;
       break;
     }
   }
   lever_.clear();
+  report_.plausible = plausible;
+  report_.axis_sigma = plausible ? axes_.axis_sigma : 1e9;
+  report_.heading_sigma = plausible ? axes_.heading_sigma : 1e9;
+  report_.long_sigma = plausible ? long_sigma_ : 1e9;
   if (!plausible) {
     // None fits the arm: start the next fit afresh from the nominal axes.
     axes_ = ElbowAxesEstimate{};

@@ -22,6 +22,16 @@ class Vqf;
 
 namespace armtrack::arm {
 
+/// What one fit of the calibration found (the criteria of confidence at that instant).
+struct ElbowFitReport {
+  std::size_t fits = 0;       ///< fits concluded so far (this one included)
+  double t = 0.0;             ///< when it concluded, s since the first sample
+  double motion_s = 0.0;      ///< informative motion seen so far, s
+  bool plausible = false;     ///< a minimum put the elbow at arm.json's upper-arm length
+  double length_ratio = 0.0;  ///< the lowest-cost minimum's elbow distance / upper-arm length
+  double axis_sigma = 1e9, heading_sigma = 1e9, long_sigma = 1e9;  ///< rad (plausible only)
+};
+
 /// Calibrates from ordinary movement; `update()` returns true once, when confident.
 class ElbowFreeMotionCalibrator {
  public:
@@ -37,6 +47,8 @@ class ElbowFreeMotionCalibrator {
   /// Mountings and gyro biases (valid once update() returned true).
   const CalibrationResult& result() const { return result_; }
   const ElbowAxesEstimate& axes() const { return axes_; }
+  /// The last concluded fit's criteria (bench_arm --free-motion --trace-calibration).
+  const ElbowFitReport& last_fit() const { return report_; }
   /// 1σ of the calibrated mountings about each segment axis (x, y, z), rad: what the
   /// two-segment filter starts with.
   std::array<Vec3, 2> mounting_sigma() const;
@@ -85,6 +97,7 @@ class ElbowFreeMotionCalibrator {
   Vec3 elbow_position_ = Vec3::Zero();  // elbow centre, upper arm sensor frame, m
   double long_sigma_ = 1e9;
   double confidence_ = 0.0;
+  ElbowFitReport report_;
   CalibrationResult result_;
   std::vector<TwoImuSample> replay_;
   std::array<Quat, 2> replay_q_{Quat::Identity(), Quat::Identity()};
