@@ -199,6 +199,12 @@ bool set_param(const std::string& kv) {
       return true;
     }
   }
+  if (k == "fm.fit_budget" || k == "fm.replay_per_sample") {
+    (k == "fm.fit_budget" ? g_params.free_motion_elbow.fit_budget
+                          : g_params.free_motion_elbow.replay_per_sample) =
+        static_cast<std::size_t>(v);
+    return true;
+  }
   return false;
 }
 
@@ -391,6 +397,7 @@ std::vector<BlockScore> score(const SessionData& d, bool verbose, bool trace = f
 /// samples (elbow and hook), maps it onto the simulator's; any drift after it counts.
 struct FreeMotionScore {
   double t_calib = 0;
+  double t_motion = 0;  // the first sample either gyro turns faster than 0.3 rad/s
   std::vector<double> hook, elbow, flexion_deg;  // per block (NaN: not scored)
   double mounting_deg[2] = {0, 0};               // calibrated mounting vs truth, deg
 };
@@ -403,6 +410,9 @@ FreeMotionScore score_free_motion(const SessionData& d) {
   const std::size_t n = d.ua.size();
   std::vector<arm::ArmPose> poses(n);
   std::size_t fits = 0;
+  out.t_motion = kNaN;
+  for (std::size_t k = 0; k < n && std::isnan(out.t_motion); ++k)
+    if (d.ua[k].gyr.norm() > 0.3 || d.fa[k].gyr.norm() > 0.3) out.t_motion = d.ua[k].t;
   for (std::size_t k = 0; k < n; ++k) {
     poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
     const auto* c = tracker.free_motion_elbow();
@@ -479,7 +489,7 @@ FreeMotionScore score_free_motion(const SessionData& d) {
 }
 
 int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors, bool verbose) {
-  std::vector<double> hooks, t_calib;
+  std::vector<double> hooks, t_calib, after_motion;
   double worst = 0, elbow = 0, flex = 0, mount[2] = {0, 0};
   int failed = 0;
   g_verbose_fm = verbose;
@@ -505,6 +515,7 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
     }
     std::printf("\n");
     t_calib.push_back(s.t_calib);
+    after_motion.push_back(s.t_calib - s.t_motion);
     for (int g = 0; g < 2; ++g) mount[g] += s.mounting_deg[g];
   }
   if (hooks.empty()) return 1;
@@ -524,6 +535,13 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
               flex / nb);
   std::printf("| time to confident calibration | mean %.1f s | median %.1f s | max %.1f s |\n",
               tmean, t_calib[t_calib.size() / 2], t_calib.back());
+  std::sort(after_motion.begin(), after_motion.end());
+  double amean = 0;
+  for (double t : after_motion) amean += t / static_cast<double>(after_motion.size());
+  std::printf("| the same, from the first movement (a gyro > 0.3 rad/s) | mean %.1f s | median "
+              "%.1f s | min %.1f s | max %.1f s |\n",
+              amean, after_motion[after_motion.size() / 2], after_motion.front(),
+              after_motion.back());
   std::printf("| calibrated mounting error | upper arm %.2f° | forearm %.2f° (about its long axis: "
               "the nominal's) |\n",
               mount[0] / ns, mount[1] / ns);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <vector>
 
 #include "armtrack/arm/free_motion_elbow.hpp"
 
@@ -127,7 +128,8 @@ struct ArmTracker::Impl {
   }
 
   /// The free-motion start of an anatomical elbow: the two-segment filter starts from the
-  /// calibrator's orientations some seconds back and replays to the present.
+  /// calibrator's orientations some seconds back and replays to the present, at most
+  /// `replay_per_sample` samples per sample pair (0: at once); tracking starts when it is there.
   void start_tracking_elbow_free() {
     calibration = elbow_free->result();
     TwoSegmentEkfInit in = ekf_init(calibration);
@@ -137,8 +139,20 @@ struct ArmTracker::Impl {
     ekf.init(in);
     for (auto& d : rest) d.reset();
     delayed.clear();
-    for (const TwoImuSample& x : elbow_free->replay()) step(x);
+    catch_up = elbow_free->take_replay();
+    catch_up_next = 0;
+  }
+
+  /// Feeds the replay on; true once it has reached the present sample.
+  bool catch_up_elbow_free() {
+    const std::size_t k = params.free_motion_elbow.replay_per_sample;
+    const std::size_t end = k == 0 ? catch_up.size() : std::min(catch_up.size(), catch_up_next + k);
+    while (catch_up_next < end) step(catch_up[catch_up_next++]);
+    if (catch_up_next < catch_up.size()) return false;
+    catch_up.clear();
+    catch_up.shrink_to_fit();
     calibration.t_end = pose.t;
+    return true;
   }
 
   /// The free-motion start: no protocol, tracking once the hinge is known (free_motion_tracker).
@@ -241,12 +255,23 @@ struct ArmTracker::Impl {
 
     if (elbow_free) {
       if (pose.calibration != CalibrationState::kTracking) {
-        if (!elbow_free->update(s)) {
-          pose.at_rest = elbow_free->at_rest();
-          pose.calibration_progress = pose.calibration_confidence = elbow_free->confidence();
+        if (!elbow_free->result().done) {
+          if (!elbow_free->update(s)) {
+            pose.at_rest = elbow_free->at_rest();
+            pose.calibration_progress = pose.calibration_confidence = elbow_free->confidence();
+            return pose;
+          }
+          start_tracking_elbow_free();
+        } else {
+          catch_up.push_back(s);
+        }
+        if (!catch_up_elbow_free()) {
+          // Confident; the filter is replaying the last seconds (progress: how far it is).
+          pose.calibration_progress = pose.calibration_confidence =
+              std::min(0.99, static_cast<double>(catch_up_next) /
+                                 static_cast<double>(catch_up.size()));
           return pose;
         }
-        start_tracking_elbow_free();
         pose.calibration = CalibrationState::kTracking;
         pose.calibration_progress = 1.0;
       } else {
@@ -279,6 +304,8 @@ struct ArmTracker::Impl {
   CalibrationResult calibration;
   std::unique_ptr<FreeMotionTracker> free;  // the free-motion start of a hinge, else nullptr
   std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
+  std::vector<TwoImuSample> catch_up;  // its replay, then the samples that came during it
+  std::size_t catch_up_next = 0;       // the next of them to feed
   int free_calibrations = 0;                // free->calibrations() already copied
 };
 

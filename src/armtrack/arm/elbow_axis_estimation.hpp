@@ -90,12 +90,12 @@ struct ElbowFreeMotionParams {
   double estimate_interval_s = 0.5;  ///< re-fit period while calibrating, s
   /// The fit from all starts (8 headings and the last estimate) at most this often, s; between,
   /// from the last estimate alone (a known minimum refined on the new window).
-  double all_starts_interval_s = 4.0;
+  double all_starts_interval_s = 8.0;
   /// Work of the fits per sample pair, sample evaluations (ElbowAxesFit::step): a fit runs in
   /// slices over the samples that follow its snapshot, the tracker's cost per sample stays bounded.
   std::size_t fit_budget = 800;
   /// Fit window, s: the filters' relative heading is modelled as drifting linearly within it.
-  double window_s = 20.0;
+  double window_s = 40.0;
   std::size_t samples_max = 400;     ///< informative samples fitted (thinned evenly beyond)
   double correlation_s = 0.1;        ///< samples closer than this count as one in the σ's, s
   ElbowFitSigmas sigmas;
@@ -120,7 +120,11 @@ struct ElbowFreeMotionParams {
   double pronation_zero_sigma = 0.26;
   /// The two-segment filter starts this far back and replays to the present, s (its mounting,
   /// bias and lever-arm states converge on motion already seen): the fit's window.
-  double replay_s = 20.0;
+  double replay_s = 30.0;
+  /// The replay's samples fed per sample pair (0: all at once): the replay is spread over the
+  /// next 30/(this − 1) s or so and tracking starts when it has reached the present, the
+  /// tracker's cost per sample pair staying below about this many filter updates.
+  std::size_t replay_per_sample = 48;
   /// On this path the two-segment filter's angular accelerations are the least-squares slope of
   /// the gyro over ± this many samples (the scripted path's ±3 leave the white noise in them,
   /// which biases the filter's lever-arm model, and with it the upper arm's mounting about its

@@ -53,6 +53,10 @@ std::array<Vec3, 2> ElbowFreeMotionCalibrator::mounting_sigma() const {
   return {Vec3(std::max(a, long_sigma_), a, a), Vec3(a, a, std::max(a, p_.pronation_zero_sigma))};
 }
 
+std::vector<TwoImuSample> ElbowFreeMotionCalibrator::take_replay() {
+  return std::move(replay_);
+}
+
 bool ElbowFreeMotionCalibrator::update(const TwoImuSample& s) {
   if (result_.done) return false;
   const double dt = 1.0 / config_.rate_hz;
@@ -123,6 +127,7 @@ void ElbowFreeMotionCalibrator::start_fit() {
       !axes_.valid ||
       since_all_starts_ >= static_cast<std::size_t>(p_.all_starts_interval_s * config_.rate_hz);
   if (all_starts) since_all_starts_ = 0;
+  fit_all_starts_ = all_starts;
   const Vec3 j1_0 = config_.upper_arm.mounting.row(0).transpose();
   const Vec3 j2_0 = config_.forearm.mounting.row(2).transpose();
   fit_.start(fit, j1_0, j2_0, axes_, fit_corr_, p_.sigmas, all_starts);
@@ -166,6 +171,13 @@ void ElbowFreeMotionCalibrator::conclude_fit() {
   const double conf = std::min({ratio_conf(p_.axis_sigma_max, axes_.axis_sigma),
                                 ratio_conf(p_.heading_sigma_max, axes_.heading_sigma),
                                 ratio_conf(p_.long_axis_sigma_max, long_sigma_)});
+  if (conf >= 1.0 && !fit_all_starts_) {
+    // Confident from the last estimate alone: the next fit searches from all starts, and
+    // decides (a refined minimum may not be the lowest-cost plausible one).
+    since_all_starts_ = static_cast<std::size_t>(p_.all_starts_interval_s * config_.rate_hz);
+    confidence_ = 0.2 + 0.8 * 0.99;
+    return;
+  }
   confidence_ = 0.2 + 0.8 * conf;
   if (conf >= 1.0) finish();
 }
@@ -236,6 +248,7 @@ void ElbowFreeMotionCalibrator::finish() {
   const double dh = axes_.heading + axes_.heading_rate * (e0.t - axes_.t_ref);
   replay_q_ = {(heading * e0.q1).normalized(), (heading * quat_about_z(dh) * e0.q2).normalized()};
   replay_.clear();
+  replay_.reserve(buf_.size() - first);
   for (std::size_t i = first; i < buf_.size(); ++i) replay_.push_back(buf_[i].s);
   buf_.clear();
 }

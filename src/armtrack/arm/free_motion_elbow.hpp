@@ -60,6 +60,8 @@ class ElbowFreeMotionCalibrator {
   /// Samples from where the two-segment filter starts to the present, and both sensors'
   /// orientation (sensor → body) at the instant of the first one.
   const std::vector<TwoImuSample>& replay() const { return replay_; }
+  /// Moves the replay out (replay() is empty after it).
+  std::vector<TwoImuSample> take_replay();
   const std::array<Quat, 2>& replay_orientation() const { return replay_q_; }
 
  private:
@@ -92,6 +94,7 @@ class ElbowFreeMotionCalibrator {
   ElbowAxesFit fit_;                 // the axes fit in progress (in slices, fit_budget a sample)
   std::vector<LeverSample> lever_;   // its samples for the lever-arm fit
   double fit_corr_ = 1.0;            // its samples counted as one in the σ's
+  bool fit_all_starts_ = false;      // it searches from all starts (only such a fit decides)
   ElbowAxesEstimate axes_;
   Vec3 long_axis_ = Vec3::UnitZ();  // upper arm segment z, sensor frame
   Vec3 elbow_position_ = Vec3::Zero();  // elbow centre, upper arm sensor frame, m
