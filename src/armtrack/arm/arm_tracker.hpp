@@ -58,7 +58,9 @@ class ArmTracker {
   /// One sample of each IMU (same instant; SI units in the sensor frames, `temp_c` used when
   /// finite) and the cable sensor position in mm (NaN if absent; `forearm.cable_mm` is used
   /// then). Constant work per sample, except one replay of the buffered start protocol (≈ 30 s
-  /// of samples) at the moment calibration completes.
+  /// of samples) at the moment calibration completes (the flexion-pronation free-motion start
+  /// spreads its fits and its replay over the samples: ElbowFreeMotionParams::fit_budget,
+  /// replay_per_sample).
   const ArmPose& update(const ImuSample& upper_arm, const ImuSample& forearm,
                         double cable_mm = kNaN);
 
