@@ -199,6 +199,12 @@ bool set_param(const std::string& kv) {
       return true;
     }
   }
+  if (k == "fm.lever_alpha_half_width" || k == "fm.alpha_half_width") {
+    (k == "fm.alpha_half_width" ? g_params.free_motion_elbow.alpha_half_width
+                                : g_params.free_motion_elbow.lever_alpha_half_width) =
+        static_cast<int>(v);
+    return true;
+  }
   if (k == "fm.fit_budget" || k == "fm.replay_per_sample") {
     (k == "fm.fit_budget" ? g_params.free_motion_elbow.fit_budget
                           : g_params.free_motion_elbow.replay_per_sample) =

@@ -102,6 +102,8 @@ struct ElbowFreeMotionParams {
   /// σ of the lever-arm equation's residual, m/s²: the filters' inclination error × g, the noise
   /// of the differentiated gyro and the trunk's own acceleration.
   double lever_acc_sigma = 0.3;
+  /// Its angular accelerations: the least-squares slope of the gyro over ± this many samples.
+  int lever_alpha_half_width = 3;
   /// Confident: the worse axis' 1σ and the relative heading's 1σ below these (the two-segment
   /// filter's mounting prior, ArmTrackerParams::mounting_heading_init), rad.
   double axis_sigma_max = 0.05;

@@ -13,10 +13,6 @@ namespace {
 
 /// Below this horizontal length the flexion axis gives the body no heading (it is vertical).
 constexpr double kMinHorizontalAxis = 0.3;
-/// The angular acceleration of the lever-arm fit: least-squares slope of the rate over ±3 samples
-/// (a plain centred difference lets the gyro noise bias the lever arm short).
-constexpr std::size_t kAlphaHalf = 3;
-constexpr double kAlphaSumJ2 = 2.0 * (1 + 4 + 9);
 
 double ratio_conf(double limit, double value) {
   if (!(value > 0)) return 1.0;
@@ -99,19 +95,21 @@ void ElbowFreeMotionCalibrator::start_fit() {
   const auto window = static_cast<std::size_t>(p_.window_s * config_.rate_hz);
   const std::size_t first = buf_.size() > window ? buf_.size() - window : 0;
   std::vector<std::size_t> idx;
-  for (std::size_t i = std::max<std::size_t>(first, kAlphaHalf); i + kAlphaHalf < buf_.size(); ++i)
+  // The angular acceleration of the lever-arm fit: least-squares slope of the rate over ±m
+  // samples (a plain centred difference lets the gyro noise bias the lever arm short).
+  const auto m = static_cast<std::size_t>(std::max(1, p_.lever_alpha_half_width));
+  const double sum_j2 = static_cast<double>(m * (m + 1) * (2 * m + 1)) / 3.0;
+  for (std::size_t i = std::max<std::size_t>(first, m); i + m < buf_.size(); ++i)
     if (buf_[i].w1.norm() > p_.motion_rate || buf_[i].w2.norm() > p_.motion_rate)
       idx.push_back(i);
   const std::size_t stride = std::max<std::size_t>(1, (idx.size() + p_.samples_max - 1) /
                                                           p_.samples_max);
-  // The angular acceleration of the lever-arm fit: least-squares slope of the rate over ±3
-  // samples.
   const auto alpha_at = [&](std::size_t i, int k) {
     Vec3 a = Vec3::Zero();
-    for (std::size_t j = 1; j <= kAlphaHalf; ++j)
+    for (std::size_t j = 1; j <= m; ++j)
       a += static_cast<double>(j) * (k == 0 ? Vec3(buf_[i + j].w1 - buf_[i - j].w1)
                                             : Vec3(buf_[i + j].w2 - buf_[i - j].w2));
-    return Vec3(a * (config_.rate_hz / kAlphaSumJ2));
+    return Vec3(a * (config_.rate_hz / sum_j2));
   };
   const Vec3 g_earth(0, 0, units::kStandardGravity);
   std::vector<ElbowFitSample> fit;
