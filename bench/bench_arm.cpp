@@ -3,7 +3,8 @@
 //
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
 //   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
-//                                              per block after the calibration became confident)
+//                                              per block after the calibration became confident;
+//                                              --trace-calibration: each fit's criteria)
 //   bench_arm --cable-model foreign ...   (the cable through sim::ForeignCableModel, parameters
 //                                          drawn per seed, instead of the CS109AV model)
 //   bench_arm --cable [--cable-model cs109av|foreign] [--cable-pattern session|foreign] [--seeds N]
@@ -365,6 +366,37 @@ bool set_param(const std::string& kv) {
       return true;
     }
   }
+  // The flexion-pronation free-motion start (ElbowFreeMotionParams), prefixed "fm.".
+  using M = arm::ElbowFreeMotionParams;
+  static const std::pair<const char*, double M::*> fm_fields[] = {
+      {"fm.min_motion_s", &M::min_motion_s},
+      {"fm.estimate_interval_s", &M::estimate_interval_s},
+      {"fm.all_starts_interval_s", &M::all_starts_interval_s},
+      {"fm.window_s", &M::window_s},
+      {"fm.lever_acc_sigma", &M::lever_acc_sigma},
+      {"fm.axis_sigma_max", &M::axis_sigma_max},
+      {"fm.heading_sigma_max", &M::heading_sigma_max},
+      {"fm.length_tolerance", &M::length_tolerance},
+      {"fm.long_axis_sigma_max", &M::long_axis_sigma_max},
+      {"fm.replay_s", &M::replay_s}};
+  for (const auto& [name, field] : fm_fields) {
+    if (k == name) {
+      g_params.free_motion_elbow.*field = v;
+      return true;
+    }
+  }
+  if (k == "fm.lever_alpha_half_width" || k == "fm.alpha_half_width") {
+    (k == "fm.alpha_half_width" ? g_params.free_motion_elbow.alpha_half_width
+                                : g_params.free_motion_elbow.lever_alpha_half_width) =
+        static_cast<int>(v);
+    return true;
+  }
+  if (k == "fm.fit_budget" || k == "fm.replay_per_sample") {
+    (k == "fm.fit_budget" ? g_params.free_motion_elbow.fit_budget
+                          : g_params.free_motion_elbow.replay_per_sample) =
+        static_cast<std::size_t>(v);
+    return true;
+  }
   return false;
 }
 
@@ -557,17 +589,33 @@ std::vector<BlockScore> score(const SessionData& d, bool verbose, bool trace = f
 /// samples (elbow and hook), maps it onto the simulator's; any drift after it counts.
 struct FreeMotionScore {
   double t_calib = 0;
+  double t_motion = 0;  // the first sample either gyro turns faster than 0.3 rad/s
   std::vector<double> hook, elbow, flexion_deg;  // per block (NaN: not scored)
   double mounting_deg[2] = {0, 0};               // calibrated mounting vs truth, deg
 };
 
 bool g_verbose_fm = false;
+bool g_trace_calibration = false;  // --trace-calibration: every fit's criteria of confidence
 FreeMotionScore score_free_motion(const SessionData& d) {
   FreeMotionScore out;
   arm::ArmTracker tracker(d.config, g_params);
   const std::size_t n = d.ua.size();
   std::vector<arm::ArmPose> poses(n);
-  for (std::size_t k = 0; k < n; ++k) poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
+  std::size_t fits = 0;
+  out.t_motion = kNaN;
+  for (std::size_t k = 0; k < n && std::isnan(out.t_motion); ++k)
+    if (d.ua[k].gyr.norm() > 0.3 || d.fa[k].gyr.norm() > 0.3) out.t_motion = d.ua[k].t;
+  for (std::size_t k = 0; k < n; ++k) {
+    poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
+    const auto* c = tracker.free_motion_elbow();
+    if (!g_trace_calibration || c == nullptr || c->last_fit().fits == fits) continue;
+    const arm::ElbowFitReport& r = c->last_fit();
+    fits = r.fits;
+    std::printf("  fit %3zu t %5.1f s motion %5.1f s length %.2f %s axis σ %.3f heading σ %.3f "
+                "long σ %.3f\n",
+                r.fits, r.t, r.motion_s, r.length_ratio, r.plausible ? "ok " : "off", r.axis_sigma,
+                r.heading_sigma, r.long_sigma);
+  }
   if (!tracker.calibration().done) {
     out.t_calib = kNaN;
     return out;
@@ -633,7 +681,7 @@ FreeMotionScore score_free_motion(const SessionData& d) {
 }
 
 int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors, bool verbose) {
-  std::vector<double> hooks, t_calib;
+  std::vector<double> hooks, t_calib, after_motion;
   double worst = 0, elbow = 0, flex = 0, mount[2] = {0, 0};
   int failed = 0;
   g_verbose_fm = verbose;
@@ -659,6 +707,7 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
     }
     std::printf("\n");
     t_calib.push_back(s.t_calib);
+    after_motion.push_back(s.t_calib - s.t_motion);
     for (int g = 0; g < 2; ++g) mount[g] += s.mounting_deg[g];
   }
   if (hooks.empty()) return 1;
@@ -678,6 +727,13 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
               flex / nb);
   std::printf("| time to confident calibration | mean %.1f s | median %.1f s | max %.1f s |\n",
               tmean, t_calib[t_calib.size() / 2], t_calib.back());
+  std::sort(after_motion.begin(), after_motion.end());
+  double amean = 0;
+  for (double t : after_motion) amean += t / static_cast<double>(after_motion.size());
+  std::printf("| the same, from the first movement (a gyro > 0.3 rad/s) | mean %.1f s | median "
+              "%.1f s | min %.1f s | max %.1f s |\n",
+              amean, after_motion[after_motion.size() / 2], after_motion.front(),
+              after_motion.back());
   std::printf("| calibrated mounting error | upper arm %.2f° | forearm %.2f° (about its long axis: "
               "the nominal's) |\n",
               mount[0] / ns, mount[1] / ns);
@@ -706,6 +762,8 @@ int accuracy(int argc, char** argv) {
       g_split = true;
     else if (a == "--free-motion")
       g_free_motion = true;
+    else if (a == "--trace-calibration")
+      g_trace_calibration = true;
     else if (a == "--hook-set" && i + 1 < argc && set_hook_param(argv[i + 1]))
       ++i;
     else if (a == "--foreign-off" && i + 1 < argc)
@@ -726,7 +784,7 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion] "
+                   "[--verbose] [--trace] [--set param=value] [--free-motion [--trace-calibration]] "
                    "[--cable-model cs109av|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
                    "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value]]\n");
       return 2;

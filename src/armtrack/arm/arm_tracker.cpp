@@ -1,7 +1,9 @@
 #include "armtrack/arm/arm_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
+#include <vector>
 
 #include "armtrack/arm/free_motion_elbow.hpp"
 
@@ -15,10 +17,22 @@ namespace armtrack::arm {
 namespace {
 
 /// Half-width of the centred derivative that gives the filter each sample's angular
-/// acceleration, samples: ±3 (wider smooths more but delays the pose more).
+/// acceleration, samples: ±3 (wider smooths more but delays the pose more), or the
+/// flexion-pronation free-motion start's own (ElbowFreeMotionParams::alpha_half_width).
 constexpr int kAlphaHalf = 3;
-/// Σ j² over j = −kAlphaHalf … kAlphaHalf, the denominator of that least-squares slope.
-constexpr double kAlphaSumJ2 = kAlphaHalf * (kAlphaHalf + 1) * (2 * kAlphaHalf + 1) / 3;
+
+/// The least-squares slope's half-width on this path, samples (at most the feed's delay, so that
+/// the samples after the one processed are there and the pose is not delayed further).
+int alpha_half_width(const ArmConfig& c, const ArmTrackerParams& p) {
+  if (c.start != "free-motion" || c.elbow != "flexion-pronation") return kAlphaHalf;
+  const auto delay = static_cast<int>(std::round(0.5 * p.rest_window_s * c.rate_hz));
+  return std::clamp(p.free_motion_elbow.alpha_half_width, 1, std::max(1, delay));
+}
+
+/// Σ j² over j = −m … m, the denominator of that least-squares slope.
+double alpha_sum_j2(int m) {
+  return m * (m + 1) * (2 * m + 1) / 3.0;
+}
 /// 1σ of a sensor position from arm.json ("sensor_position_m" measured to the centimetre), m.
 constexpr double kSensorPositionSigmaMeasured = 0.02;
 /// 1σ of the default position (half-way down the bone, 4 cm off it, a guess) when arm.json gives
@@ -45,8 +59,10 @@ Quat small_rotation(const Vec3& rv) {
 TwoSegmentEkfParams ekf_params(const ArmConfig& c, const ArmTrackerParams& p) {
   TwoSegmentEkfParams e = p.ekf;
   e.rate_hz = c.rate_hz;
-  // The centred derivative over ±3 samples averages the white gyro noise: σ_α = σ_ω/(√28·Δt).
-  e.alpha_sigma = p.ekf.gyro_noise * std::sqrt(c.rate_hz) * c.rate_hz / std::sqrt(kAlphaSumJ2);
+  // The centred derivative over ±m samples averages the white gyro noise:
+  // σ_α = σ_ω/(√(Σ j²)·Δt) (√28 for ±3).
+  e.alpha_sigma = p.ekf.gyro_noise * std::sqrt(c.rate_hz) * c.rate_hz /
+                  std::sqrt(alpha_sum_j2(alpha_half_width(c, p)));
   return e;
 }
 
@@ -62,6 +78,7 @@ struct ArmTracker::Impl {
              RestDetector(tracking_rest_params(p), c.rate_hz)},
         // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
+        alpha_half(alpha_half_width(c, p)),
         hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
     if (c.start == "free-motion" && c.elbow == "flexion-pronation")
       elbow_free = std::make_unique<ElbowFreeMotionCalibrator>(c, p.free_motion_elbow);
@@ -111,7 +128,8 @@ struct ArmTracker::Impl {
   }
 
   /// The free-motion start of an anatomical elbow: the two-segment filter starts from the
-  /// calibrator's orientations some seconds back and replays to the present.
+  /// calibrator's orientations some seconds back and replays to the present, at most
+  /// `replay_per_sample` samples per sample pair (0: at once); tracking starts when it is there.
   void start_tracking_elbow_free() {
     calibration = elbow_free->result();
     TwoSegmentEkfInit in = ekf_init(calibration);
@@ -121,8 +139,20 @@ struct ArmTracker::Impl {
     ekf.init(in);
     for (auto& d : rest) d.reset();
     delayed.clear();
-    for (const TwoImuSample& x : elbow_free->replay()) step(x);
+    catch_up = elbow_free->take_replay();
+    catch_up_next = 0;
+  }
+
+  /// Feeds the replay on; true once it has reached the present sample.
+  bool catch_up_elbow_free() {
+    const std::size_t k = params.free_motion_elbow.replay_per_sample;
+    const std::size_t end = k == 0 ? catch_up.size() : std::min(catch_up.size(), catch_up_next + k);
+    while (catch_up_next < end) step(catch_up[catch_up_next++]);
+    if (catch_up_next < catch_up.size()) return false;
+    catch_up.clear();
+    catch_up.shrink_to_fit();
     calibration.t_end = pose.t;
+    return true;
   }
 
   /// The free-motion start: no protocol, tracking once the hinge is known (free_motion_tracker).
@@ -178,7 +208,7 @@ struct ArmTracker::Impl {
       for (int k = 0; k < 2; ++k) {
         Vec3 num = Vec3::Zero();
         double den = 0.0;
-        for (int j = -kAlphaHalf; j <= kAlphaHalf; ++j) {
+        for (int j = -alpha_half; j <= alpha_half; ++j) {
           const long idx = static_cast<long>(i0) + j;
           if (idx < 0 || idx >= static_cast<long>(delayed.size())) continue;
           num += j * delayed[static_cast<std::size_t>(idx)].gyr[k];
@@ -188,7 +218,7 @@ struct ArmTracker::Impl {
       }
       ekf.update(delayed[i0].gyr, delayed[i0].acc, alpha, quiet);
       fed_gyr = delayed[i0].gyr;
-      while (delayed.size() > delay + kAlphaHalf) delayed.pop_front();
+      while (delayed.size() > delay + static_cast<std::size_t>(alpha_half)) delayed.pop_front();
     }
     pose.at_rest = quiet;
   }
@@ -225,12 +255,23 @@ struct ArmTracker::Impl {
 
     if (elbow_free) {
       if (pose.calibration != CalibrationState::kTracking) {
-        if (!elbow_free->update(s)) {
-          pose.at_rest = elbow_free->at_rest();
-          pose.calibration_progress = pose.calibration_confidence = elbow_free->confidence();
+        if (!elbow_free->result().done) {
+          if (!elbow_free->update(s)) {
+            pose.at_rest = elbow_free->at_rest();
+            pose.calibration_progress = pose.calibration_confidence = elbow_free->confidence();
+            return pose;
+          }
+          start_tracking_elbow_free();
+        } else {
+          catch_up.push_back(s);
+        }
+        if (!catch_up_elbow_free()) {
+          // Confident; the filter is replaying the last seconds (progress: how far it is).
+          pose.calibration_progress = pose.calibration_confidence =
+              std::min(0.99, static_cast<double>(catch_up_next) /
+                                 static_cast<double>(catch_up.size()));
           return pose;
         }
-        start_tracking_elbow_free();
         pose.calibration = CalibrationState::kTracking;
         pose.calibration_progress = 1.0;
       } else {
@@ -254,14 +295,17 @@ struct ArmTracker::Impl {
   StartProtocolCalibrator calibrator;
   TwoSegmentEkf ekf;
   std::array<RestDetector, 2> rest;
-  std::deque<TwoImuSample> delayed;  // the last delay + kAlphaHalf samples
+  std::deque<TwoImuSample> delayed;  // the last delay + alpha_half samples
   std::size_t delay;
+  int alpha_half;  // samples each side of the angular acceleration's slope
   std::array<Vec3, 2> fed_gyr{};
   HookOpening hook;
   ArmPose pose;
   CalibrationResult calibration;
   std::unique_ptr<FreeMotionTracker> free;  // the free-motion start of a hinge, else nullptr
   std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
+  std::vector<TwoImuSample> catch_up;  // its replay, then the samples that came during it
+  std::size_t catch_up_next = 0;       // the next of them to feed
   int free_calibrations = 0;                // free->calibrations() already copied
 };
 

@@ -22,6 +22,16 @@ class Vqf;
 
 namespace armtrack::arm {
 
+/// What one fit of the calibration found (the criteria of confidence at that instant).
+struct ElbowFitReport {
+  std::size_t fits = 0;       ///< fits concluded so far (this one included)
+  double t = 0.0;             ///< when it concluded, s since the first sample
+  double motion_s = 0.0;      ///< informative motion seen so far, s
+  bool plausible = false;     ///< a minimum put the elbow at arm.json's upper-arm length
+  double length_ratio = 0.0;  ///< the lowest-cost minimum's elbow distance / upper-arm length
+  double axis_sigma = 1e9, heading_sigma = 1e9, long_sigma = 1e9;  ///< rad (plausible only)
+};
+
 /// Calibrates from ordinary movement; `update()` returns true once, when confident.
 class ElbowFreeMotionCalibrator {
  public:
@@ -37,6 +47,8 @@ class ElbowFreeMotionCalibrator {
   /// Mountings and gyro biases (valid once update() returned true).
   const CalibrationResult& result() const { return result_; }
   const ElbowAxesEstimate& axes() const { return axes_; }
+  /// The last concluded fit's criteria (bench_arm --free-motion --trace-calibration).
+  const ElbowFitReport& last_fit() const { return report_; }
   /// 1σ of the calibrated mountings about each segment axis (x, y, z), rad: what the
   /// two-segment filter starts with.
   std::array<Vec3, 2> mounting_sigma() const;
@@ -48,6 +60,8 @@ class ElbowFreeMotionCalibrator {
   /// Samples from where the two-segment filter starts to the present, and both sensors'
   /// orientation (sensor → body) at the instant of the first one.
   const std::vector<TwoImuSample>& replay() const { return replay_; }
+  /// Moves the replay out (replay() is empty after it).
+  std::vector<TwoImuSample> take_replay();
   const std::array<Quat, 2>& replay_orientation() const { return replay_q_; }
 
  private:
@@ -57,23 +71,36 @@ class ElbowFreeMotionCalibrator {
     Vec3 w1, w2;  // bias-corrected rates
     double t;
   };
-  void estimate();
-  /// Fits elbow_position_, long_axis_ and long_sigma_ over the buffered samples `idx` (every
-  /// `stride`-th) with these axes and heading.
-  void fit_elbow_position(const ElbowAxesEstimate& axes, const std::vector<std::size_t>& idx,
-                          std::size_t stride, double corr);
+  /// What the lever-arm fit needs of one fitted sample (taken when the fit starts).
+  struct LeverSample {
+    Quat q1, q2;
+    Vec3 w1, w2, a1, a2;  // rates and angular accelerations, sensor frames
+    Vec3 y;               // the forearm sensor's acceleration (specific force − gravity)
+    double t;
+  };
+  /// Takes the window's informative samples and starts the axes fit on them.
+  void start_fit();
+  /// After the axes fit: the plausibility of its minima, the confidence, finish() if confident.
+  void conclude_fit();
+  /// Fits elbow_position_, long_axis_ and long_sigma_ over `lever_` with these axes and heading.
+  void fit_elbow_position(const ElbowAxesEstimate& axes);
   void finish();
 
   ArmConfig config_;
   ElbowFreeMotionParams p_;
   std::array<std::unique_ptr<fusion::Vqf>, 2> filter_;
   std::deque<Entry> buf_;
-  std::size_t samples_ = 0, since_estimate_ = 0, informative_ = 0;
+  std::size_t samples_ = 0, since_estimate_ = 0, since_all_starts_ = 0, informative_ = 0;
+  ElbowAxesFit fit_;                 // the axes fit in progress (in slices, fit_budget a sample)
+  std::vector<LeverSample> lever_;   // its samples for the lever-arm fit
+  double fit_corr_ = 1.0;            // its samples counted as one in the σ's
+  bool fit_all_starts_ = false;      // it searches from all starts (only such a fit decides)
   ElbowAxesEstimate axes_;
   Vec3 long_axis_ = Vec3::UnitZ();  // upper arm segment z, sensor frame
   Vec3 elbow_position_ = Vec3::Zero();  // elbow centre, upper arm sensor frame, m
   double long_sigma_ = 1e9;
   double confidence_ = 0.0;
+  ElbowFitReport report_;
   CalibrationResult result_;
   std::vector<TwoImuSample> replay_;
   std::array<Quat, 2> replay_q_{Quat::Identity(), Quat::Identity()};
