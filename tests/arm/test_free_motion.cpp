@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/arm/hinge_angle_filter.hpp"
@@ -189,6 +190,77 @@ TEST(FreeMotion, AStrapSlipMidSessionIsDetectedAndTheMountingReEstimated) {
     // The joint-rotation bound (RMS, as on the real recordings) and no gross error.
     EXPECT_LT(std::sqrt(sum2 / n), 3.0) << "seed " << seed;
     EXPECT_LT(worst, 6.0) << "seed " << seed;
+  }
+}
+
+/// A soft strap: the sensor wobbles on its segment by a few degrees at 6–11 Hz (three sines per
+/// axis, phases from `seed`). Returns sensor_wobbled → sensor_on_segment at t.
+Quat strap_wobble(double t, std::uint64_t seed, double amplitude_deg) {
+  Vec3 a = Vec3::Zero();
+  for (int axis = 0; axis < 3; ++axis)
+    for (int k = 0; k < 3; ++k) {
+      const double f = 6.0 + 1.7 * k + 0.6 * axis;
+      const double phase = 0.9 * static_cast<double>(seed) + 2.1 * k + 1.3 * axis;
+      a(axis) += deg_to_rad(amplitude_deg) / 3.0 * std::sin(2.0 * std::numbers::pi * f * t + phase);
+    }
+  return quat_from_rotvec(a);
+}
+
+/// The samples of a wobbling sensor: rates and specific force in its wobbled frame (the lever
+/// arm's change is left out).
+ImuSample wobbled(const Vec3& gyr, const Vec3& acc, double t, double dt, std::uint64_t seed,
+                  double amplitude_deg) {
+  const Quat w = strap_wobble(t, seed, amplitude_deg);
+  // The wobble's own rate (body frame), centred over one sample.
+  const Vec3 ww = rotvec_from_quat(strap_wobble(t - 0.5 * dt, seed, amplitude_deg).conjugate() *
+                                   strap_wobble(t + 0.5 * dt, seed, amplitude_deg)) /
+                  dt;
+  return imu(w.conjugate() * gyr + ww, w.conjugate() * acc, t);
+}
+
+TEST(FreeMotion, SoftStrapsCalibrateWithin10SecondsOfMovement) {
+  // Both sensors on soft straps at RING's 40 Hz: on raw samples the wobble makes Seel's residual
+  // a large share of the motion (as on RING's non-rigid pairs); the fit on rates averaged over
+  // FreeMotionParams::fit_smoothing_s sees the segments' motion instead.
+  constexpr double kWobbleDeg = 3.0;
+  for (std::uint64_t seed : {1u, 2u, 5u}) {
+    sim::HingeChainParams p = mis_mounted(seed);
+    p.rate_hz = 40.0;
+    const double dt = 1.0 / p.rate_hz;
+    const auto s = sim::hinge_chain_session(p);
+    ArmTracker tracker(free_motion_config(p.rate_hz));
+    double sum2 = 0;
+    int n = 0;
+    Quat ref_track = Quat::Identity(), ref_true = Quat::Identity();
+    for (const auto& x : s) {
+      const ArmPose& pose =
+          tracker.update(wobbled(x.upper_gyr, x.upper_acc, x.t, dt, seed, kWobbleDeg),
+                         wobbled(x.fore_gyr, x.fore_acc, x.t, dt, seed + 7, kWobbleDeg));
+      if (pose.calibration != CalibrationState::kTracking) continue;
+      // Scored against the segments (the sensors' frames without the wobble).
+      const Quat rel_track = pose.upper_arm.conjugate() * pose.forearm;
+      const Quat rel_true = x.upper_sensor.conjugate() * x.fore_sensor;
+      if (n == 0) {
+        ref_track = rel_track;
+        ref_true = rel_true;
+      }
+      const double e = rotation_angle(ref_track.conjugate() * rel_track) -
+                       rotation_angle(ref_true.conjugate() * rel_true);
+      sum2 += std::pow(rad_to_deg(e), 2);
+      ++n;
+    }
+    const CalibrationResult& c = tracker.calibration();
+    ASSERT_TRUE(c.done) << "seed " << seed;
+    // (On raw rates, FreeMotionParams::fit_smoothing_s = 0, this fails: bench/README.md.)
+    EXPECT_LT(c.t_end - p.still_start_s, 10.0) << "seed " << seed;
+    // The axes within 3σ of the confidence threshold (1σ 2.9°); the joint's rotation tracked.
+    const Vec3 j1 = c.upper_arm_mounting.row(0).transpose();
+    const Vec3 j2 = c.forearm_mounting.row(0).transpose();
+    EXPECT_LT(axis_error_deg(j1, p.upper_mounting.conjugate() * Vec3::UnitX()), 8.7) << seed;
+    EXPECT_LT(axis_error_deg(j2, p.fore_mounting.conjugate() * Vec3::UnitX()), 8.7) << seed;
+    ASSERT_GT(n, 0);
+    EXPECT_LT(std::sqrt(sum2 / n), 3.0) << "seed " << seed;
+    EXPECT_EQ(tracker.free_motion()->slips(), 0) << "seed " << seed;
   }
 }
 

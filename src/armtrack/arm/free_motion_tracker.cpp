@@ -44,6 +44,8 @@ Eigen::Matrix3d mounting_with_x(const Vec3& x_axis, const Vec3& z_hint) {
 FreeMotionTracker::FreeMotionTracker(const ArmConfig& config, const FreeMotionParams& params)
     : config_(config), p_(params) {
   p_.hinge.rate_hz = config.rate_hz;
+  smoothing_ =
+      static_cast<std::size_t>(std::max(1L, std::lround(p_.fit_smoothing_s * config.rate_hz)));
 
   for (auto& f : filter_)
     f = std::make_unique<fusion::Vqf>(fusion::armtrack_params(), config.rate_hz);
@@ -82,6 +84,18 @@ Quat FreeMotionTracker::segment(int k) const {
   return (sensor(k) * mounting_[static_cast<std::size_t>(k)].conjugate()).normalized();
 }
 
+std::array<Vec3, 2> FreeMotionTracker::smoothed(const Record& r) {
+  recent_.push_back({r.w1, r.w2});
+  if (recent_.size() > smoothing_) recent_.pop_front();
+  std::array<Vec3, 2> sum{Vec3::Zero(), Vec3::Zero()};
+  for (const auto& w : recent_) {
+    sum[0] += w[0];
+    sum[1] += w[1];
+  }
+  const double n = static_cast<double>(recent_.size());
+  return {sum[0] / n, sum[1] / n};
+}
+
 void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc) {
   for (std::size_t k = 0; k < 2; ++k) filter_[k]->update(gyr[k], acc[k], nullptr);
   const bool gravity = samples_ >= no_gravity_until_;
@@ -89,21 +103,23 @@ void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<
                  gravity ? up(0) : Vec3::Zero().eval(), gravity ? up(1) : Vec3::Zero().eval()};
   ++samples_;
   last_w_ = {r.w1, r.w2};
+  const std::array<Vec3, 2> ws = smoothed(r);
+  const bool informative = r.w1.norm() > p_.motion_rate || r.w2.norm() > p_.motion_rate;
   if (cal_.done) {
     hinge_->update(r.w1, r.w2, r.up1, r.up2);
     last_rate_ = hinge_->rate(r.w1, r.w2);
-    watch_for_slip(r);
+    if (informative) watch_for_slip(Record{ws[0], ws[1], r.up1, r.up2});
     return;
   }
   buffer_.push_back(r);
   const auto cap = static_cast<std::size_t>(p_.buffer_s * config_.rate_hz);
   while (buffer_.size() > cap) buffer_.pop_front();
-  if (r.w1.norm() > p_.motion_rate || r.w2.norm() > p_.motion_rate) {
+  if (informative) {
     ++informative_;
     if (++stride_count_ >= stride_) {
       stride_count_ = 0;
-      w1s_.push_back(r.w1);
-      w2s_.push_back(r.w2);
+      w1s_.push_back(ws[0]);
+      w2s_.push_back(ws[1]);
       up1s_.push_back(r.up1);
       up2s_.push_back(r.up2);
       if (w1s_.size() > p_.axis_samples_max) {
@@ -124,7 +140,7 @@ void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<
 }
 
 void FreeMotionTracker::watch_for_slip(const Record& r) {
-  if (!(r.w1.norm() > p_.motion_rate || r.w2.norm() > p_.motion_rate)) return;
+  // r: an informative sample, its rates smoothed as the axes' fit saw them.
   const Vec3& j1 = cal_.axes.j1;
   const Vec3& j2 = cal_.axes.j2;
   const double n1 = r.w1.cross(j1).norm(), n2 = r.w2.cross(j2).norm();
@@ -134,9 +150,9 @@ void FreeMotionTracker::watch_for_slip(const Record& r) {
   slip_s2_ += a * (0.25 * (n1 + n2) * (n1 + n2) - slip_s2_);
   slip_v2_ += a * (v * v - slip_v2_);
   const double ratio = std::sqrt(slip_e2_ / std::max(slip_s2_, 1e-12));
-  const bool off = ratio > std::max(p_.slip_ratio_factor * ratio_cal_, p_.slip_ratio_min) ||
-                   std::sqrt(slip_v2_) > std::max(p_.slip_ratio_factor * vertical_cal_,
-                                                  p_.slip_vertical);
+  const bool off =
+      ratio > std::max(p_.slip_ratio_factor * ratio_cal_, p_.slip_ratio_min) ||
+      std::sqrt(slip_v2_) > std::max(p_.slip_ratio_factor * vertical_cal_, p_.slip_vertical);
   slip_count_ = off ? slip_count_ + 1 : 0;
   if (static_cast<double>(slip_count_) >= p_.slip_hold_s * config_.rate_hz) {
     ++slips_;
@@ -149,8 +165,8 @@ void FreeMotionTracker::restart_calibration() {
   // keep running. The slipped sensor's filter holds a wrong inclination until its accelerometer
   // correction has caught up (two of its time constants): until then the samples carry no
   // gravity (up = 0), so neither the axis fit's gravity term nor the sign test uses them.
-  no_gravity_until_ = samples_ + static_cast<std::size_t>(
-                                     2.0 * fusion::armtrack_params().tau_acc * config_.rate_hz);
+  no_gravity_until_ = samples_ + static_cast<std::size_t>(2.0 * fusion::armtrack_params().tau_acc *
+                                                          config_.rate_hz);
   cal_ = FreeMotionCalibration{};
   hinge_.reset();
   axes_ = JointAxisEstimate{};
@@ -170,8 +186,10 @@ void FreeMotionTracker::estimate() {
     confidence_ = 0.2 * motion_conf;
     return;
   }
+  // Samples closer than the correlation time or the smoothing window count as one.
   const double corr =
-      std::max(1.0, p_.correlation_s * config_.rate_hz / static_cast<double>(stride_));
+      std::max(1.0, std::max(p_.correlation_s * config_.rate_hz, static_cast<double>(smoothing_)) /
+                        static_cast<double>(stride_));
   JointAxisGravity gravity{&up1s_, &up2s_, p_.axis_gyro_sigma, p_.axis_gravity_sigma};
   axes_ = estimate_joint_axes(w1s_, w2s_, axes_, corr, gravity);
   if (!axes_.valid) return;

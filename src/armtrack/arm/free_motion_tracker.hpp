@@ -30,7 +30,11 @@ struct FreeMotionParams {
   double estimate_interval_s = 0.5;    ///< re-estimation period while calibrating, s
   std::size_t axis_samples_max = 600;  ///< informative samples kept (thinned evenly beyond)
   double correlation_s = 0.1;          ///< samples closer than this count as one in the axes' σ, s
-  double axis_sigma_max = 0.05;        ///< confident: 1σ of the worse hinge axis below this, rad
+  /// The rates the axes are fit to (and the slip watch sees) are the mean over this window (the
+  /// last samples), s: a soft strap's wobble on the segment is fast, the segments' motion is
+  /// not, and on raw samples the wobble dominates Seel's residual (docs/arm.md).
+  double fit_smoothing_s = 0.15;
+  double axis_sigma_max = 0.05;  ///< confident: 1σ of the worse hinge axis below this, rad
   /// Confident: RMS of Seel's residual below this fraction of the non-hinge motion (a hinge).
   double residual_ratio_max = 0.6;
   /// Confident: the wrong pairing of the axes' signs fits the gravity this much worse (mean
@@ -104,6 +108,8 @@ class FreeMotionTracker {
     Vec3 w1, w2, up1, up2;
   };
   void estimate();
+  /// This sample's rates averaged over the smoothing window (bias corrected).
+  std::array<Vec3, 2> smoothed(const Record& r);
   void watch_for_slip(const Record& r);
   void restart_calibration();
   Vec3 up(int k) const;
@@ -112,16 +118,18 @@ class FreeMotionTracker {
   FreeMotionParams p_;
   std::array<std::unique_ptr<fusion::Vqf>, 2> filter_;
   std::deque<Record> buffer_;
+  std::deque<std::array<Vec3, 2>> recent_;     // the last fit_smoothing_s of bias-corrected rates
+  std::size_t smoothing_ = 1;                  // samples in the window
   std::vector<Vec3> w1s_, w2s_, up1s_, up2s_;  // the informative samples the axes are fit to
   std::size_t stride_ = 1, stride_count_ = 0;
   std::size_t samples_ = 0, since_estimate_ = 0, informative_ = 0;
   JointAxisEstimate axes_;
   std::unique_ptr<HingeAngleFilter> hinge_;
   double confidence_ = 0;
-  Quat heading_ = Quat::Identity();  // earth → body
+  Quat heading_ = Quat::Identity();   // earth → body
   std::size_t no_gravity_until_ = 0;  // after a slip: samples before this carry no gravity
   std::array<Vec3, 2> last_w_{Vec3::Zero(), Vec3::Zero()};  // this sample's rates, bias removed
-  double last_rate_ = 0;                                     // this sample's hinge rate, rad/s
+  double last_rate_ = 0;                                    // this sample's hinge rate, rad/s
   std::array<Quat, 2> mounting_{Quat::Identity(), Quat::Identity()};
   FreeMotionCalibration cal_;
   int calibrations_ = 0, slips_ = 0;
