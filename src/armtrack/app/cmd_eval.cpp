@@ -72,9 +72,10 @@ double parse_time_offset(const std::string& text) {
   return v;
 }
 
-int run_eval_ring(const std::string& dir, const std::string& start, double warmup,
+int run_eval_ring(const std::string& dir, const std::string& start, double warmup, double skip,
                   const std::string& convert, double time_offset) {
   offline::RingEvaluation eval;
+  eval.skip_s = skip;
   eval.time_offset_s = time_offset;
   eval.dir = dir;
   eval.start = start;
@@ -102,14 +103,13 @@ int run_eval_ring(const std::string& dir, const std::string& start, double warmu
       continue;
     }
     if (s.method == "tracker")
-      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %5.0f %8.1f %6.2f\n",
-                  s.trial.c_str(), s.pair.c_str(), s.attachment.c_str(), s.method.c_str(),
-                  deg(s.joint_rotation_rms), deg(s.hinge_rms), s.t0, 1e3 * s.time_offset,
-                  s.calibrated_t, s.confidence);
+      std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %5.0f %8.1f %6.2f\n", s.trial.c_str(),
+                  s.pair.c_str(), s.attachment.c_str(), s.method.c_str(), deg(s.joint_rotation_rms),
+                  deg(s.hinge_rms), s.t0, 1e3 * s.time_offset, s.calibrated_t, s.confidence);
     else
       std::printf("%-10s %-10s %-9s %-13s %8.2f %8.2f %6.1f %5.0f\n", s.trial.c_str(),
-                  s.pair.c_str(), s.attachment.c_str(), s.method.c_str(),
-                  deg(s.joint_rotation_rms), deg(s.hinge_rms), s.t0, 1e3 * s.time_offset);
+                  s.pair.c_str(), s.attachment.c_str(), s.method.c_str(), deg(s.joint_rotation_rms),
+                  deg(s.hinge_rms), s.t0, 1e3 * s.time_offset);
   }
   std::vector<std::string> methods;
   for (const auto& s : res.scores)
@@ -140,7 +140,8 @@ int run_eval_ring(const std::string& dir, const std::string& start, double warmu
 }
 
 const Registration reg{
-    "eval", "Evaluate on a benchmark: orientation filters (BROAD), the arm tracker (RING)", [](CLI::App& sub) {
+    "eval", "Evaluate on a benchmark: orientation filters (BROAD), the arm tracker (RING)",
+    [](CLI::App& sub) {
       auto dir = std::make_shared<std::string>();
       auto filters = std::make_shared<std::vector<std::string>>();
       auto mode = std::make_shared<std::string>("both");
@@ -171,8 +172,14 @@ const Registration reg{
       ring->add_option("--start", *start, "The tracker's start path (arm.json 'start')");
       ring->add_option("--warmup", *warmup, "Seconds before scoring starts")
           ->check(CLI::Range(0.0, 600.0));
-      ring->add_option("--convert", *convert,
-                       "Also write each pair's imu.csv, arm.json and optical.csv under this folder");
+      auto skip = std::make_shared<double>(0.0);
+      ring->add_option("--skip", *skip,
+                       "Start each recording this many seconds into the trial (the calibration "
+                       "then sees another stretch of motion; warm-up and t_calib count from there)")
+          ->check(CLI::Range(0.0, 600.0));
+      ring->add_option(
+          "--convert", *convert,
+          "Also write each pair's imu.csv, arm.json and optical.csv under this folder");
       auto time_offset = std::make_shared<std::string>("auto");
       ring->add_option("--time-offset", *time_offset,
                        "Optical clock minus IMU clock, s, or 'auto' (default): measured per "
@@ -180,7 +187,7 @@ const Registration reg{
       sub.require_subcommand(1);
       return [=]() -> int {
         if (ring->parsed())
-          return run_eval_ring(*ring_dir, *start, *warmup, *convert,
+          return run_eval_ring(*ring_dir, *start, *warmup, *skip, *convert,
                                parse_time_offset(*time_offset));
         return run_eval_broad(*dir, *filters, *mode, *output, *decimate);
       };

@@ -19,6 +19,24 @@ namespace fs = std::filesystem;
 /// The dataset's segments are 0.2 m long (arm.xml).
 constexpr double kRingSegmentLength = 0.2;
 
+/// Drops the first `skip_s` seconds of both streams and re-times the rest from t = 0.
+void skip_start(RingPairRecording& rec, double skip_s) {
+  const auto n = static_cast<std::size_t>(std::lround(skip_s * rec.config.rate_hz));
+  if (n == 0) return;
+  if (n + 1 >= rec.upper_arm.size())
+    throw InputError(
+        "skip of " + std::to_string(skip_s) + " s leaves no samples of a " +
+        std::to_string(static_cast<double>(rec.upper_arm.size()) / rec.config.rate_hz) +
+        "-s recording");
+  for (auto* v : {&rec.upper_arm, &rec.forearm}) {
+    v->erase(v->begin(), v->begin() + static_cast<std::ptrdiff_t>(n));
+    for (std::size_t i = 0; i < v->size(); ++i) {
+      (*v)[i].t = static_cast<double>(i) / rec.config.rate_hz;
+      (*v)[i].counter = static_cast<std::uint32_t>(i);
+    }
+  }
+}
+
 double wrap(double a) {
   return std::remainder(a, 2.0 * std::numbers::pi);
 }
@@ -227,8 +245,8 @@ double ring_time_offset(const io::RingImuStream& imu, const io::RingTrial& trial
         const double t = static_cast<double>(i) / trial.omc_rate_hz - lag;
         const Quat a = att_at(k, t), b = att_at(k, t + kSpan);
         if (!a.coeffs().allFinite() || !b.coeffs().allFinite()) continue;
-        const double e = rotation_angle(q[i].conjugate() * q[i + w]) -
-                         rotation_angle(a.conjugate() * b);
+        const double e =
+            rotation_angle(q[i].conjugate() * q[i + w]) - rotation_angle(a.conjugate() * b);
         sum += e * e;
         ++n;
       }
@@ -248,6 +266,7 @@ double ring_time_offset(const io::RingImuStream& imu, const io::RingTrial& trial
 
 RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluationHooks& hooks) {
   const auto dirs = io::ring_trial_dirs(eval.dir);
+  if (!(eval.skip_s >= 0.0)) throw UsageError("skip must be >= 0 s");
   for (const auto& f : eval.filters) {
     const auto names = fusion::filter_names();
     if (std::find(names.begin(), names.end(), f) == names.end())
@@ -260,20 +279,24 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
     for (const bool rigid : {true, false}) {
       const io::RingImuStream& imu = rigid ? trial.rigid : trial.nonrigid;
       const std::string attachment = rigid ? "rigid" : "nonrigid";
-      const double offset = std::isfinite(eval.time_offset_s) ? eval.time_offset_s
-                                                              : ring_time_offset(imu, trial);
+      const double offset =
+          std::isfinite(eval.time_offset_s) ? eval.time_offset_s : ring_time_offset(imu, trial);
       for (const RingPair& pair : ring_pairs()) {
         if (hooks.interrupted && hooks.interrupted()) return res;
         if (hooks.progress) hooks.progress(trial.name + " " + pair.name() + " " + attachment);
-        const RingPairRecording rec = ring_pair_recording(imu, pair, eval.start);
+        RingPairRecording rec = ring_pair_recording(imu, pair, eval.start);
         if (!eval.convert_dir.empty())
           write_pair_files(eval.convert_dir / trial.name / (pair.name() + "_" + attachment), rec,
                            trial, pair);
+        skip_start(rec, eval.skip_s);
+        // IMU sample i of the shortened recording is sample i + skip of the trial.
+        const double skipped = std::round(eval.skip_s * imu.rate_hz) / imu.rate_hz;
         const auto label = [&](RingScore s, const std::string& method) {
           s.trial = trial.name;
           s.pair = pair.name();
           s.attachment = attachment;
           s.method = method;
+          s.time_offset = offset;  // the clocks' offset (not the skip)
           return s;
         };
         // (a) Independent per-segment filters, no joint model.
@@ -292,9 +315,9 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
             qf.push_back(ff->quat() *
                          quat_from_rotvec(-dt * (rec.forearm[i].gyr - ff->gyro_bias())));
           }
-          res.scores.push_back(
-              label(score_relative(qu, qf, imu.rate_hz, trial, pair, eval.warmup_s, offset),
-                    name + "-6d"));
+          res.scores.push_back(label(
+              score_relative(qu, qf, imu.rate_hz, trial, pair, eval.warmup_s, offset + skipped),
+              name + "-6d"));
         }
         // (b) The arm tracker (segment → body; the segment frames are constant once calibrated).
         arm::ArmTracker tracker(rec.config, eval.params);
@@ -314,7 +337,7 @@ RingEvaluationResult evaluate_ring(const RingEvaluation& eval, const RingEvaluat
         RingScore s;
         if (std::isfinite(t_cal)) {
           s = score_relative(qu, qf, imu.rate_hz, trial, pair, std::max(eval.warmup_s, t_cal),
-                             offset);
+                             offset + skipped);
           s.calibrated_t = t_cal;
           s.confidence = confidence;
         } else {

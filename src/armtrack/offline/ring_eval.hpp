@@ -40,11 +40,14 @@ struct RingEvaluation {
   std::vector<std::string> filters{"armtrack", "vqf"};  ///< baseline orientation filters (6-D)
   std::string start = "free-motion";                    ///< the tracker's start path
   double warmup_s = 10.0;                               ///< scoring starts after this, s
+  /// Each recording starts this much later (its first samples dropped, the optical truth shifted
+  /// to match), s: the calibration then sees another stretch of the trial's motion.
+  double skip_s = 0.0;
   /// Optical time minus IMU time of the same instant, s (NaN: measured per stream with
   /// ring_time_offset). The same for every method: it aligns the reference, not the estimate.
   double time_offset_s = kNaN;
-  arm::ArmTrackerParams params;                         ///< tracker tuning
-  std::filesystem::path convert_dir;                    ///< if set: write each pair's CSVs here
+  arm::ArmTrackerParams params;       ///< tracker tuning
+  std::filesystem::path convert_dir;  ///< if set: write each pair's CSVs here
 };
 
 struct RingScore {
