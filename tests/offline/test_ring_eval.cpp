@@ -214,6 +214,8 @@ TEST(RingEval, OnTheRealTrialsTheTrackerBeatsIndependentFilters) {
   for (const RingScore& s : res.scores) {
     if (s.method == "tracker") {
       EXPECT_TRUE(s.calibrated) << s.trial << " " << s.pair << " " << s.attachment;
+      // Confident within 10 s of movement (the chain moves from the first second).
+      EXPECT_LT(s.calibrated_t, 11.0) << s.trial << " " << s.pair << " " << s.attachment;
       tracker += s.joint_rotation_rms;
       ++n;
     } else {

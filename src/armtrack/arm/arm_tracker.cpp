@@ -139,13 +139,14 @@ struct ArmTracker::Impl {
       free_calibrations = free->calibrations();
       const FreeMotionCalibration& c = free->calibration();
       calibration.done = true;
-      calibration.upper_arm_mounting = c.upper_arm_mounting;
-      calibration.forearm_mounting = c.forearm_mounting;
       calibration.upper_arm_gyro_bias = free->gyro_bias(0);
       calibration.forearm_gyro_bias = free->gyro_bias(1);
       calibration.t_end = pose.t;
       calibration.confidence = c.confidence;
     }
+    // The mountings also change when the axes are refined while tracking.
+    calibration.upper_arm_mounting = free->calibration().upper_arm_mounting;
+    calibration.forearm_mounting = free->calibration().forearm_mounting;
     pose.calibration = CalibrationState::kTracking;
     pose.calibration_progress = 1.0;
     pose.calibration_confidence = calibration.confidence;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "armtrack/fusion/armtrack_filter.hpp"
 #include "armtrack/fusion/vqf.hpp"
@@ -108,7 +109,14 @@ void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<
   if (cal_.done) {
     hinge_->update(r.w1, r.w2, r.up1, r.up2);
     last_rate_ = hinge_->rate(r.w1, r.w2);
-    if (informative) watch_for_slip(Record{ws[0], ws[1], r.up1, r.up2});
+    if (!informative) return;
+    watch_for_slip(Record{ws[0], ws[1], r.up1, r.up2});
+    if (!cal_.done || !(p_.refine_interval_s > 0)) return;  // a slip restarted the calibration
+    collect(ws, r);
+    if (++since_refine_ >= static_cast<std::size_t>(p_.refine_interval_s * config_.rate_hz)) {
+      since_refine_ = 0;
+      refine();
+    }
     return;
   }
   buffer_.push_back(r);
@@ -116,27 +124,65 @@ void FreeMotionTracker::update(const std::array<Vec3, 2>& gyr, const std::array<
   while (buffer_.size() > cap) buffer_.pop_front();
   if (informative) {
     ++informative_;
-    if (++stride_count_ >= stride_) {
-      stride_count_ = 0;
-      w1s_.push_back(ws[0]);
-      w2s_.push_back(ws[1]);
-      up1s_.push_back(r.up1);
-      up2s_.push_back(r.up2);
-      if (w1s_.size() > p_.axis_samples_max) {
-        // Thin evenly: keep every second sample and take every second one from now on.
-        for (auto* v : {&w1s_, &w2s_, &up1s_, &up2s_}) {
-          std::size_t j = 0;
-          for (std::size_t i = 0; i < v->size(); i += 2, ++j) (*v)[j] = (*v)[i];
-          v->resize(j);
-        }
-        stride_ *= 2;
-      }
-    }
+    collect(ws, r);
   }
   if (++since_estimate_ >= static_cast<std::size_t>(p_.estimate_interval_s * config_.rate_hz)) {
     since_estimate_ = 0;
     estimate();
   }
+}
+
+void FreeMotionTracker::collect(const std::array<Vec3, 2>& ws, const Record& r) {
+  if (++stride_count_ < stride_) return;
+  stride_count_ = 0;
+  w1s_.push_back(ws[0]);
+  w2s_.push_back(ws[1]);
+  up1s_.push_back(r.up1);
+  up2s_.push_back(r.up2);
+  if (w1s_.size() > p_.axis_samples_max) {
+    // Thin evenly: keep every second sample and take every second one from now on.
+    for (auto* v : {&w1s_, &w2s_, &up1s_, &up2s_}) {
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < v->size(); i += 2, ++j) (*v)[j] = (*v)[i];
+      v->resize(j);
+    }
+    stride_ *= 2;
+  }
+}
+
+double FreeMotionTracker::correlated_samples() const {
+  // Samples closer than the correlation time or the smoothing window count as one.
+  return std::max(1.0,
+                  std::max(p_.correlation_s * config_.rate_hz, static_cast<double>(smoothing_)) /
+                      static_cast<double>(stride_));
+}
+
+void FreeMotionTracker::refine() {
+  // Not while the slip watch sees the joint off its calibrated hinge: the fit would absorb a slip.
+  if (slip_count_ > 0) return;
+  JointAxisGravity gravity{&up1s_, &up2s_, p_.axis_gyro_sigma, p_.axis_gravity_sigma};
+  JointAxisEstimate e = refine_joint_axes(w1s_, w2s_, cal_.axes, correlated_samples(), gravity);
+  if (!e.valid || !(e.sigma < cal_.axes.sigma)) return;
+  if (e.j1.dot(cal_.axes.j1) < 0) {  // the same hinge, both axes reversed: keep the signs
+    e.j1 = -e.j1;
+    e.j2 = -e.j2;
+  }
+  cal_.axes = e;
+  // The sensors' relative orientation is kept (θ becomes the twist about the new j2), and so is
+  // the segments': their angle θ + offset (the new axes move θ's zero, the shortest rotation
+  // j2 → j1; the forearm mounting about its x, which the hinge does not measure, takes it up).
+  const double theta_before = hinge_->angle();
+  hinge_->set_axes(e.j1, e.j2);
+  hinge_offset_ = std::remainder(hinge_offset_ + theta_before - hinge_->angle(),
+                                 2.0 * std::numbers::pi);
+  // Upper arm: x along the new j1 as at calibration; forearm: x along j2,
+  // M_f = Rot(x, −offset) · M_u · R0.
+  cal_.upper_arm_mounting = mounting_with_hinge(e.j1, config_.upper_arm.mounting);
+  const Eigen::Matrix3d r0 = hinge_->relative_at(0.0).toRotationMatrix();
+  cal_.forearm_mounting = quat_from_rotvec(-hinge_offset_ * Vec3::UnitX()).toRotationMatrix() *
+                          cal_.upper_arm_mounting * r0;
+  mounting_ = {Quat(cal_.upper_arm_mounting), Quat(cal_.forearm_mounting)};
+  ++refinements_;
 }
 
 void FreeMotionTracker::watch_for_slip(const Record& r) {
@@ -186,12 +232,8 @@ void FreeMotionTracker::estimate() {
     confidence_ = 0.2 * motion_conf;
     return;
   }
-  // Samples closer than the correlation time or the smoothing window count as one.
-  const double corr =
-      std::max(1.0, std::max(p_.correlation_s * config_.rate_hz, static_cast<double>(smoothing_)) /
-                        static_cast<double>(stride_));
   JointAxisGravity gravity{&up1s_, &up2s_, p_.axis_gyro_sigma, p_.axis_gravity_sigma};
-  axes_ = estimate_joint_axes(w1s_, w2s_, axes_, corr, gravity);
+  axes_ = estimate_joint_axes(w1s_, w2s_, axes_, correlated_samples(), gravity);
   if (!axes_.valid) return;
   const double axis_conf = ratio_conf(p_.axis_sigma_max, axes_.sigma);
   const double fit_conf =
@@ -237,6 +279,14 @@ void FreeMotionTracker::estimate() {
   cal_.upper_arm_mounting = mounting_with_hinge(j1, config_.upper_arm.mounting);
   cal_.forearm_mounting = mounting_with_hinge(j2, config_.forearm.mounting);
   mounting_ = {Quat(cal_.upper_arm_mounting), Quat(cal_.forearm_mounting)};
+  {
+    const Quat c =
+        Quat(Eigen::Matrix3d(cal_.upper_arm_mounting * hinge_->relative_at(0.0).toRotationMatrix() *
+                             cal_.forearm_mounting.transpose()))
+            .normalized();
+    hinge_offset_ = 2.0 * std::atan2(c.x(), c.w());
+  }
+  since_refine_ = 0;
   const Vec3 h = filter_[0]->quat6d() * j1;
   const double hn = std::hypot(h.x(), h.y());
   heading_ = hn > kMinHorizontalHinge ? quat_about_z(-std::atan2(h.y(), h.x())) : Quat::Identity();
@@ -259,8 +309,7 @@ void FreeMotionTracker::estimate() {
   slip_count_ = 0;
   cal_.confidence = confidence_;
   cal_.t = static_cast<double>(samples_) / config_.rate_hz;
-  buffer_.clear();
-  for (auto* v : {&w1s_, &w2s_, &up1s_, &up2s_}) v->clear();
+  buffer_.clear();  // the fit's samples are kept: refine() goes on from them
 }
 
 }  // namespace armtrack::arm

@@ -42,7 +42,10 @@ struct FreeMotionParams {
   double sign_ratio_min = 3.0;
   double angle_sigma_max = 0.05;  ///< confident: σ of the hinge angle below this, rad
   double buffer_s = 60.0;         ///< samples replayed into the hinge filter at the start, s
-  HingeAngleFilterParams hinge;   ///< its rate_hz is set from arm.json
+  /// While tracking, the axes are re-fit this often (from the current ones, over the informative
+  /// motion since the calibration began) and taken when their σ is smaller, s; 0 = never.
+  double refine_interval_s = 2.0;
+  HingeAngleFilterParams hinge;  ///< its rate_hz is set from arm.json
   /// Strap slip (a mounting change while tracking): the hinge fit is watched over this much
   /// informative motion (exponential window), s.
   double slip_window_s = 2.0;
@@ -90,6 +93,8 @@ class FreeMotionTracker {
   int calibrations() const { return calibrations_; }
   /// Detected strap slips so far (each restarts the calibration; the 6-D filters keep running).
   int slips() const { return slips_; }
+  /// How many times the axes were refined while tracking (calibration() then holds the new ones).
+  int refinements() const { return refinements_; }
   /// 0..1: the weakest of the calibration's criteria (motion seen, axes' σ, hinge fit, signs,
   /// angle); tracking starts at 1.
   double confidence() const { return confidence_; }
@@ -108,6 +113,10 @@ class FreeMotionTracker {
     Vec3 w1, w2, up1, up2;
   };
   void estimate();
+  void refine();
+  /// Keeps an informative sample (smoothed rates `ws`) for the axes' fit, thinned evenly.
+  void collect(const std::array<Vec3, 2>& ws, const Record& r);
+  double correlated_samples() const;
   /// This sample's rates averaged over the smoothing window (bias corrected).
   std::array<Vec3, 2> smoothed(const Record& r);
   void watch_for_slip(const Record& r);
@@ -132,7 +141,11 @@ class FreeMotionTracker {
   double last_rate_ = 0;                                    // this sample's hinge rate, rad/s
   std::array<Quat, 2> mounting_{Quat::Identity(), Quat::Identity()};
   FreeMotionCalibration cal_;
-  int calibrations_ = 0, slips_ = 0;
+  int calibrations_ = 0, slips_ = 0, refinements_ = 0;
+  std::size_t since_refine_ = 0;
+  // The twist about segment x of upper-arm mounting · (sensor 2 → 1 at θ = 0) · forearm
+  // mounting⁻¹ at calibration: kept when the axes are refined (the elbow angle's zero).
+  double hinge_offset_ = 0;
   // Slip watch (while tracking): windowed means of Seel's residual², the non-hinge motion² and
   // (up1·j1 − up2·j2)², the residual ratio at calibration, and informative samples above limit.
   double slip_e2_ = 0, slip_s2_ = 0, slip_v2_ = 0, ratio_cal_ = 0, vertical_cal_ = 0;

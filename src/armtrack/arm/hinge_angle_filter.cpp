@@ -36,6 +36,16 @@ void HingeAngleFilter::init(double theta, double sigma) {
   nis_count_ = 0;
 }
 
+void HingeAngleFilter::set_axes(const Vec3& j1, const Vec3& j2) {
+  const Quat current = relative();
+  j1_ = j1.normalized();
+  j2_ = j2.normalized();
+  r0_ = quat_from_two_vectors(j2_, j1_);
+  // current ≈ r0 · Rot(j2, θ): θ is the twist of r0⁻¹ · current about j2.
+  const Quat d = (r0_.conjugate() * current).normalized();
+  theta_ = wrap(2.0 * std::atan2(d.vec().dot(j2_), d.w()));
+}
+
 Quat HingeAngleFilter::relative_at(double theta) const {
   return (r0_ * quat_from_rotvec(j2_ * theta)).normalized();
 }

@@ -29,6 +29,10 @@ class HingeAngleFilter {
   HingeAngleFilter(const HingeAngleFilterParams& params, const Vec3& j1, const Vec3& j2);
   /// Starts at angle `theta` with σ `sigma`, rad.
   void init(double theta, double sigma);
+  /// New (refined) axes: the angle becomes the one whose relative rotation is nearest the
+  /// current one (the twist about the new j2), so the sensors' relative orientation stays
+  /// continuous; the rate bias and the covariance are kept.
+  void set_axes(const Vec3& j1, const Vec3& j2);
   /// One sample: bias-corrected rates and the unit up direction (earth z) in each sensor frame.
   void update(const Vec3& w1, const Vec3& w2, const Vec3& up1, const Vec3& up2);
   /// The hinge angle the two gravity directions give and its σ, rad; false when the hinge is too

@@ -101,14 +101,52 @@ Fit gauss_newton(const Data& data, Vec3 j1, Vec3 j2) {
 
 }  // namespace
 
+namespace {
+
+/// The estimate at `best`: residuals, signal and the axes' σ.
+JointAxisEstimate summarise(const Data& data, const Fit& best, double correlated_samples) {
+  JointAxisEstimate out;
+  const std::size_t n = data.w1.size();
+  out.valid = std::isfinite(best.cost);
+  out.j1 = best.j1;
+  out.j2 = best.j2;
+  Eigen::Vector4d jte;
+  double gyro_cost = 0;
+  const Fit at = evaluate(data, out.j1, out.j2, &jte, &gyro_cost);
+  out.residual_rms = std::sqrt(gyro_cost / static_cast<double>(n));
+  double sig = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    sig += std::pow(0.5 * (data.w1[i].cross(out.j1).norm() + data.w2[i].cross(out.j2).norm()), 2);
+  out.signal_rms = std::sqrt(sig / static_cast<double>(n));
+  const double dof = std::max(1.0, static_cast<double>(n) - 4.0);
+  const double s2 = at.cost / dof * std::max(1.0, correlated_samples);
+  const Eigen::Matrix4d cov = s2 * (at.info + 1e-12 * Eigen::Matrix4d::Identity()).inverse();
+  const double v1 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(0, 0))
+                        .eigenvalues()
+                        .maxCoeff();
+  const double v2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(2, 2))
+                        .eigenvalues()
+                        .maxCoeff();
+  out.sigma = std::sqrt(std::max(v1, v2));
+  if (!std::isfinite(out.sigma)) out.sigma = std::numeric_limits<double>::infinity();
+  return out;
+}
+
+/// The gravity term when its samples pair with the gyro samples, else none.
+JointAxisGravity matched(const JointAxisGravity& gravity, std::size_t n) {
+  JointAxisGravity g = gravity;
+  if (!g.up1 || !g.up2 || g.up1->size() != n || g.up2->size() != n) g.up1 = g.up2 = nullptr;
+  return g;
+}
+
+}  // namespace
+
 JointAxisEstimate estimate_joint_axes(const std::vector<Vec3>& w1, const std::vector<Vec3>& w2,
                                       const JointAxisEstimate& guess, double correlated_samples,
                                       const JointAxisGravity& gravity) {
-  JointAxisEstimate out;
   const std::size_t n = std::min(w1.size(), w2.size());
-  if (n < kMinSamples || w1.size() != w2.size()) return out;
-  JointAxisGravity g = gravity;
-  if (!g.up1 || !g.up2 || g.up1->size() != n || g.up2->size() != n) g.up1 = g.up2 = nullptr;
+  if (n < kMinSamples || w1.size() != w2.size()) return {};
+  const JointAxisGravity g = matched(gravity, n);
   const Data data{w1, w2, g};
   std::vector<std::pair<Vec3, Vec3>> starts;
   if (guess.valid) starts.emplace_back(guess.j1, guess.j2);
@@ -127,29 +165,17 @@ JointAxisEstimate estimate_joint_axes(const std::vector<Vec3>& w1, const std::ve
     Fit f = gauss_newton(data, s1, s2);
     if (f.cost < best.cost) best = f;
   }
-  out.valid = std::isfinite(best.cost);
-  out.j1 = best.j1;
-  out.j2 = best.j2;
-  Eigen::Vector4d jte;
-  double gyro_cost = 0;
-  const Fit at = evaluate(data, out.j1, out.j2, &jte, &gyro_cost);
-  out.residual_rms = std::sqrt(gyro_cost / static_cast<double>(n));
-  double sig = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    sig += std::pow(0.5 * (w1[i].cross(out.j1).norm() + w2[i].cross(out.j2).norm()), 2);
-  out.signal_rms = std::sqrt(sig / static_cast<double>(n));
-  const double dof = std::max(1.0, static_cast<double>(n) - 4.0);
-  const double s2 = at.cost / dof * std::max(1.0, correlated_samples);
-  const Eigen::Matrix4d cov = s2 * (at.info + 1e-12 * Eigen::Matrix4d::Identity()).inverse();
-  const double v1 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(0, 0))
-                        .eigenvalues()
-                        .maxCoeff();
-  const double v2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(2, 2))
-                        .eigenvalues()
-                        .maxCoeff();
-  out.sigma = std::sqrt(std::max(v1, v2));
-  if (!std::isfinite(out.sigma)) out.sigma = std::numeric_limits<double>::infinity();
-  return out;
+  return summarise(data, best, correlated_samples);
+}
+
+JointAxisEstimate refine_joint_axes(const std::vector<Vec3>& w1, const std::vector<Vec3>& w2,
+                                    const JointAxisEstimate& guess, double correlated_samples,
+                                    const JointAxisGravity& gravity) {
+  const std::size_t n = std::min(w1.size(), w2.size());
+  if (!guess.valid || n < kMinSamples || w1.size() != w2.size()) return {};
+  const JointAxisGravity g = matched(gravity, n);
+  const Data data{w1, w2, g};
+  return summarise(data, gauss_newton(data, guess.j1, guess.j2), correlated_samples);
 }
 
 }  // namespace armtrack::arm

@@ -40,4 +40,10 @@ JointAxisEstimate estimate_joint_axes(const std::vector<Vec3>& w1, const std::ve
                                       double correlated_samples = 1.0,
                                       const JointAxisGravity& gravity = {});
 
+/// The same fit from `guess` only (its signs kept): the local minimum nearest a known estimate,
+/// at the cost of one start. Invalid when `guess` is, or with fewer than 20 samples.
+JointAxisEstimate refine_joint_axes(const std::vector<Vec3>& w1, const std::vector<Vec3>& w2,
+                                    const JointAxisEstimate& guess, double correlated_samples = 1.0,
+                                    const JointAxisGravity& gravity = {});
+
 }  // namespace armtrack::arm
