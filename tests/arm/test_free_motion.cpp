@@ -91,6 +91,22 @@ TEST(HingeAngleFilter, GravityGivesTheAngleOfATiltedHinge) {
   EXPECT_FALSE(f.gravity_angle(r12 * j2, j2, &theta, &sigma));
 }
 
+TEST(HingeAngleFilter, NewAxesKeepTheRelativeOrientation) {
+  const Vec3 j1 = Vec3(1, 0.2, 0).normalized(), j2 = Vec3(0.1, 1, 0.3).normalized();
+  HingeAngleFilter f(HingeAngleFilterParams{}, j1, j2);
+  f.init(0.9, 0.01);
+  const Quat before = f.relative();
+  // The same axes: nothing changes.
+  f.set_axes(j1, j2);
+  EXPECT_NEAR(f.angle(), 0.9, 1e-12);
+  // Axes 2° off each: the relative rotation moves by about that much (not by the shift of the
+  // angle's zero, the shortest rotation j2 → j1).
+  const Quat tilt = quat_from_rotvec(deg_to_rad(2.0) * Vec3(0.3, 0.5, 0.8).normalized());
+  f.set_axes(tilt * j1, tilt.conjugate() * j2);
+  EXPECT_LT(rad_to_deg(rotation_angle(before.conjugate() * f.relative())), 4.5);
+  EXPECT_NEAR(f.angle_sigma(), 0.01, 1e-3);
+}
+
 TEST(FreeMotion, RecoversAMountingFarFromNominalAndTracksTheJoint) {
   for (std::uint64_t seed : {1u, 2u, 5u}) {
     const sim::HingeChainParams p = mis_mounted(seed);
@@ -232,6 +248,7 @@ TEST(FreeMotion, SoftStrapsCalibrateWithin10SecondsOfMovement) {
     double sum2 = 0;
     int n = 0;
     Quat ref_track = Quat::Identity(), ref_true = Quat::Identity();
+    CalibrationResult first;  // when tracking started
     for (const auto& x : s) {
       const ArmPose& pose =
           tracker.update(wobbled(x.upper_gyr, x.upper_acc, x.t, dt, seed, kWobbleDeg),
@@ -243,22 +260,27 @@ TEST(FreeMotion, SoftStrapsCalibrateWithin10SecondsOfMovement) {
       if (n == 0) {
         ref_track = rel_track;
         ref_true = rel_true;
+        first = tracker.calibration();
       }
       const double e = rotation_angle(ref_track.conjugate() * rel_track) -
                        rotation_angle(ref_true.conjugate() * rel_true);
       sum2 += std::pow(rad_to_deg(e), 2);
       ++n;
     }
-    const CalibrationResult& c = tracker.calibration();
-    ASSERT_TRUE(c.done) << "seed " << seed;
+    ASSERT_GT(n, 0) << "seed " << seed;
     // (On raw rates, FreeMotionParams::fit_smoothing_s = 0, this fails: bench/README.md.)
-    EXPECT_LT(c.t_end - p.still_start_s, 10.0) << "seed " << seed;
-    // The axes within 3σ of the confidence threshold (1σ 2.9°); the joint's rotation tracked.
-    const Vec3 j1 = c.upper_arm_mounting.row(0).transpose();
-    const Vec3 j2 = c.forearm_mounting.row(0).transpose();
-    EXPECT_LT(axis_error_deg(j1, p.upper_mounting.conjugate() * Vec3::UnitX()), 8.7) << seed;
-    EXPECT_LT(axis_error_deg(j2, p.fore_mounting.conjugate() * Vec3::UnitX()), 8.7) << seed;
-    ASSERT_GT(n, 0);
+    EXPECT_LT(first.t_end - p.still_start_s, 10.0) << "seed " << seed;
+    // At confidence the axes within 3σ of its threshold (1σ 2.9°); refined while tracking, by
+    // the end within 2°.
+    const Vec3 true1 = p.upper_mounting.conjugate() * Vec3::UnitX();
+    const Vec3 true2 = p.fore_mounting.conjugate() * Vec3::UnitX();
+    EXPECT_LT(axis_error_deg(first.upper_arm_mounting.row(0).transpose(), true1), 8.7) << seed;
+    EXPECT_LT(axis_error_deg(first.forearm_mounting.row(0).transpose(), true2), 8.7) << seed;
+    const CalibrationResult& c = tracker.calibration();
+    EXPECT_GT(tracker.free_motion()->refinements(), 0) << "seed " << seed;
+    EXPECT_LT(axis_error_deg(c.upper_arm_mounting.row(0).transpose(), true1), 2.0) << seed;
+    EXPECT_LT(axis_error_deg(c.forearm_mounting.row(0).transpose(), true2), 2.0) << seed;
+    // The joint's rotation (RMS, as on the real recordings).
     EXPECT_LT(std::sqrt(sum2 / n), 3.0) << "seed " << seed;
     EXPECT_EQ(tracker.free_motion()->slips(), 0) << "seed " << seed;
   }
