@@ -168,12 +168,18 @@ TEST(RingEval, MeasuresTheClockOffsetOfTheOpticalFrames) {
   }
 }
 
-TEST(RingEval, RunsEveryPairAndAttachmentWithTheBaselines) {
-  testing::TempDir tmp;
+/// An evaluation of a 25-s synthetic trial written under `tmp`, with one baseline filter.
+RingEvaluation synthetic_evaluation(const testing::TempDir& tmp) {
   write_trial(tmp / "trial1", 25.0);
   RingEvaluation eval;
   eval.dir = tmp.path();
   eval.filters = {"armtrack"};
+  return eval;
+}
+
+TEST(RingEval, RunsEveryPairAndAttachmentWithTheBaselines) {
+  testing::TempDir tmp;
+  RingEvaluation eval = synthetic_evaluation(tmp);
   eval.convert_dir = tmp / "csv";
   const RingEvaluationResult res = evaluate_ring(eval);
   ASSERT_TRUE(res.completed);
@@ -194,6 +200,32 @@ TEST(RingEval, RunsEveryPairAndAttachmentWithTheBaselines) {
         evaluate_ring(bad);
       }(),
       UsageError);
+}
+
+TEST(RingEval, SkipStartsLaterInTheTrialAndTheTruthFollows) {
+  testing::TempDir tmp;
+  RingEvaluation eval = synthetic_evaluation(tmp);
+  eval.warmup_s = 5.0;
+  const RingEvaluationResult whole = evaluate_ring(eval);
+  eval.skip_s = 8.0;
+  const RingEvaluationResult later = evaluate_ring(eval);
+  ASSERT_TRUE(later.completed);
+  ASSERT_EQ(later.scores.size(), whole.scores.size());
+  for (std::size_t i = 0; i < later.scores.size(); ++i) {
+    const RingScore& s = later.scores[i];
+    if (s.method != "armtrack-6d") continue;
+    // Error-free sensors: aligned with the shifted truth the filters score near zero (against
+    // the unshifted truth the motion itself would be the error); seg4-seg5's hinge is the
+    // vertical, about which each filter keeps its own heading: left out. The clock offset is
+    // reported unchanged.
+    EXPECT_EQ(s.time_offset, whole.scores[i].time_offset);
+    if (s.pair == "seg4-seg5") continue;
+    EXPECT_LT(units::rad_to_deg(s.joint_rotation_rms), 3.0) << s.pair << " " << s.attachment;
+  }
+  eval.skip_s = 30.0;
+  EXPECT_THROW(evaluate_ring(eval), InputError);
+  eval.skip_s = -1.0;
+  EXPECT_THROW(evaluate_ring(eval), UsageError);
 }
 
 TEST(RingEval, OnTheRealTrialsTheTrackerBeatsIndependentFilters) {
