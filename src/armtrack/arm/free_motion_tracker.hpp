@@ -42,8 +42,9 @@ struct FreeMotionParams {
   double sign_ratio_min = 3.0;
   double angle_sigma_max = 0.05;  ///< confident: σ of the hinge angle below this, rad
   double buffer_s = 60.0;         ///< samples replayed into the hinge filter at the start, s
-  /// While tracking, the axes are re-fit this often (from the current ones, over the informative
-  /// motion since the calibration began) and taken when their σ is smaller, s; 0 = never.
+  /// While tracking, the axes are re-fit after this much informative motion (from the current
+  /// ones, over the informative motion since the calibration began) and taken when their σ is
+  /// smaller, s; 0 = never.
   double refine_interval_s = 2.0;
   HingeAngleFilterParams hinge;  ///< its rate_hz is set from arm.json
   /// Strap slip (a mounting change while tracking): the hinge fit is watched over this much
