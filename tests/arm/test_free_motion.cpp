@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/arm/hinge_angle_filter.hpp"
@@ -88,6 +89,22 @@ TEST(HingeAngleFilter, GravityGivesTheAngleOfATiltedHinge) {
   EXPECT_NEAR(theta, 0.7, 1e-12);
   // A vertical hinge says nothing about its angle.
   EXPECT_FALSE(f.gravity_angle(r12 * j2, j2, &theta, &sigma));
+}
+
+TEST(HingeAngleFilter, NewAxesKeepTheRelativeOrientation) {
+  const Vec3 j1 = Vec3(1, 0.2, 0).normalized(), j2 = Vec3(0.1, 1, 0.3).normalized();
+  HingeAngleFilter f(HingeAngleFilterParams{}, j1, j2);
+  f.init(0.9, 0.01);
+  const Quat before = f.relative();
+  // The same axes: nothing changes.
+  f.set_axes(j1, j2);
+  EXPECT_NEAR(f.angle(), 0.9, 1e-12);
+  // Axes 2° off each: the relative rotation moves by about that much (not by the shift of the
+  // angle's zero, the shortest rotation j2 → j1).
+  const Quat tilt = quat_from_rotvec(deg_to_rad(2.0) * Vec3(0.3, 0.5, 0.8).normalized());
+  f.set_axes(tilt * j1, tilt.conjugate() * j2);
+  EXPECT_LT(rad_to_deg(rotation_angle(before.conjugate() * f.relative())), 4.5);
+  EXPECT_NEAR(f.angle_sigma(), 0.01, 1e-3);
 }
 
 TEST(FreeMotion, RecoversAMountingFarFromNominalAndTracksTheJoint) {
@@ -189,6 +206,83 @@ TEST(FreeMotion, AStrapSlipMidSessionIsDetectedAndTheMountingReEstimated) {
     // The joint-rotation bound (RMS, as on the real recordings) and no gross error.
     EXPECT_LT(std::sqrt(sum2 / n), 3.0) << "seed " << seed;
     EXPECT_LT(worst, 6.0) << "seed " << seed;
+  }
+}
+
+/// A soft strap: the sensor wobbles on its segment by a few degrees at 6–11 Hz (three sines per
+/// axis, phases from `seed`). Returns sensor_wobbled → sensor_on_segment at t.
+Quat strap_wobble(double t, std::uint64_t seed, double amplitude_deg) {
+  Vec3 a = Vec3::Zero();
+  for (int axis = 0; axis < 3; ++axis)
+    for (int k = 0; k < 3; ++k) {
+      const double f = 6.0 + 1.7 * k + 0.6 * axis;
+      const double phase = 0.9 * static_cast<double>(seed) + 2.1 * k + 1.3 * axis;
+      a(axis) += deg_to_rad(amplitude_deg) / 3.0 * std::sin(2.0 * std::numbers::pi * f * t + phase);
+    }
+  return quat_from_rotvec(a);
+}
+
+/// The samples of a wobbling sensor: rates and specific force in its wobbled frame (the lever
+/// arm's change is left out).
+ImuSample wobbled(const Vec3& gyr, const Vec3& acc, double t, double dt, std::uint64_t seed,
+                  double amplitude_deg) {
+  const Quat w = strap_wobble(t, seed, amplitude_deg);
+  // The wobble's own rate (body frame), centred over one sample.
+  const Vec3 ww = rotvec_from_quat(strap_wobble(t - 0.5 * dt, seed, amplitude_deg).conjugate() *
+                                   strap_wobble(t + 0.5 * dt, seed, amplitude_deg)) /
+                  dt;
+  return imu(w.conjugate() * gyr + ww, w.conjugate() * acc, t);
+}
+
+TEST(FreeMotion, SoftStrapsCalibrateWithin10SecondsOfMovement) {
+  // Both sensors on soft straps at RING's 40 Hz: on raw samples the wobble makes Seel's residual
+  // a large share of the motion (as on RING's non-rigid pairs); the fit on rates averaged over
+  // FreeMotionParams::fit_smoothing_s sees the segments' motion instead.
+  constexpr double kWobbleDeg = 3.0;
+  for (std::uint64_t seed : {1u, 2u, 5u}) {
+    sim::HingeChainParams p = mis_mounted(seed);
+    p.rate_hz = 40.0;
+    const double dt = 1.0 / p.rate_hz;
+    const auto s = sim::hinge_chain_session(p);
+    ArmTracker tracker(free_motion_config(p.rate_hz));
+    double sum2 = 0;
+    int n = 0;
+    Quat ref_track = Quat::Identity(), ref_true = Quat::Identity();
+    CalibrationResult first;  // when tracking started
+    for (const auto& x : s) {
+      const ArmPose& pose =
+          tracker.update(wobbled(x.upper_gyr, x.upper_acc, x.t, dt, seed, kWobbleDeg),
+                         wobbled(x.fore_gyr, x.fore_acc, x.t, dt, seed + 7, kWobbleDeg));
+      if (pose.calibration != CalibrationState::kTracking) continue;
+      // Scored against the segments (the sensors' frames without the wobble).
+      const Quat rel_track = pose.upper_arm.conjugate() * pose.forearm;
+      const Quat rel_true = x.upper_sensor.conjugate() * x.fore_sensor;
+      if (n == 0) {
+        ref_track = rel_track;
+        ref_true = rel_true;
+        first = tracker.calibration();
+      }
+      const double e = rotation_angle(ref_track.conjugate() * rel_track) -
+                       rotation_angle(ref_true.conjugate() * rel_true);
+      sum2 += std::pow(rad_to_deg(e), 2);
+      ++n;
+    }
+    ASSERT_GT(n, 0) << "seed " << seed;
+    // (On raw rates, FreeMotionParams::fit_smoothing_s = 0, this fails: bench/README.md.)
+    EXPECT_LT(first.t_end - p.still_start_s, 10.0) << "seed " << seed;
+    // At confidence the axes within 3σ of its threshold (1σ 2.9°); refined while tracking, by
+    // the end within 2°.
+    const Vec3 true1 = p.upper_mounting.conjugate() * Vec3::UnitX();
+    const Vec3 true2 = p.fore_mounting.conjugate() * Vec3::UnitX();
+    EXPECT_LT(axis_error_deg(first.upper_arm_mounting.row(0).transpose(), true1), 8.7) << seed;
+    EXPECT_LT(axis_error_deg(first.forearm_mounting.row(0).transpose(), true2), 8.7) << seed;
+    const CalibrationResult& c = tracker.calibration();
+    EXPECT_GT(tracker.free_motion()->refinements(), 0) << "seed " << seed;
+    EXPECT_LT(axis_error_deg(c.upper_arm_mounting.row(0).transpose(), true1), 2.0) << seed;
+    EXPECT_LT(axis_error_deg(c.forearm_mounting.row(0).transpose(), true2), 2.0) << seed;
+    // The joint's rotation (RMS, as on the real recordings).
+    EXPECT_LT(std::sqrt(sum2 / n), 3.0) << "seed " << seed;
+    EXPECT_EQ(tracker.free_motion()->slips(), 0) << "seed " << seed;
   }
 }
 
