@@ -74,6 +74,25 @@ SegmentConfig segment(const json& segs, const char* name, const std::string& sou
   return out;
 }
 
+/// The torso IMU's segment: a mounting (required) and its position relative to the shoulder
+/// centre (optional; default 18 cm medial, 10 cm in front, 12 cm below); no length.
+SegmentConfig torso_segment(const json& s, const std::string& source) {
+  const std::string path = "segments.torso";
+  if (!s.is_object()) fail(source, path + ": expected an object");
+  SegmentConfig out;
+  if (!s.contains("mounting")) fail(source, path + ".mounting: missing");
+  out.mounting = rotation(s["mounting"], source, path + ".mounting");
+  if (s.contains("sensor_position_m")) {
+    out.sensor_position_m = vec3(s["sensor_position_m"], source, path + ".sensor_position_m");
+    if (out.sensor_position_m.norm() > 0.6)
+      fail(source, path + ".sensor_position_m: must be within 0.6 m of the shoulder centre");
+    out.has_sensor_position = true;
+  } else {
+    out.sensor_position_m = Vec3(-0.18, 0.10, -0.12);
+  }
+  return out;
+}
+
 SensorConfig sensor(const json& sensors, const char* name, const std::string& source,
                     const std::filesystem::path& base_dir) {
   SensorConfig out;
@@ -156,9 +175,17 @@ ArmConfig parse_arm_config(const std::string& text, const std::string& source,
     c.upper_arm = segment(j["segments"], "upper_arm", source, table_top, &c.upper_arm_imu);
   }
   c.forearm = segment(j["segments"], "forearm", source);
+  if (j["segments"].contains("torso")) {
+    c.torso = torso_segment(j["segments"]["torso"], source);
+    c.torso_imu = true;
+    if (c.start != "npose-elbow-shoulder")
+      fail(source, "segments.torso: a torso IMU is used with the 'npose-elbow-shoulder' start "
+                   "only (got '" + c.start + "')");
+  }
   if (j.contains("sensors")) {
     c.upper_arm_sensor = sensor(j["sensors"], "upper_arm", source, base_dir);
     c.forearm_sensor = sensor(j["sensors"], "forearm", source, base_dir);
+    if (c.torso_imu) c.torso_sensor = sensor(j["sensors"], "torso", source, base_dir);
   }
   if (j.contains("hook")) {
     if (!j["hook"].is_object()) fail(source, "hook: expected an object");
@@ -210,6 +237,12 @@ std::string arm_config_json(const ArmConfig& c) {
                    {"forearm", seg(c.forearm, true)}};
   j["sensors"] = {{"forearm", sen(c.forearm_sensor)}};
   if (c.upper_arm_imu) j["sensors"]["upper_arm"] = sen(c.upper_arm_sensor);
+  if (c.torso_imu) {
+    json t = seg(c.torso, true);
+    t.erase("length_m");
+    j["segments"]["torso"] = t;
+    j["sensors"]["torso"] = sen(c.torso_sensor);
+  }
   j["hook"] = {{"hook_per_cable", c.hook_per_cable}};
   j["start"] = c.start;
   if (c.start == "free-motion") j["elbow"] = c.elbow;

@@ -49,6 +49,13 @@ struct ArmConfig {
   /// Table-top mode: the elbow centre resting on the armrest / table, body frame, m (optional key
   /// "elbow_pivot_m"; unset: default_elbow_pivot(upper_arm.length_m)).
   std::optional<Vec3> elbow_pivot_m;
+  /// A torso IMU (docs/arm.md, 'Moving trunk'): optional `segments.torso` with its nominal
+  /// `mounting` (v_trunk = mounting · v_sensor; its heading about the trunk's vertical is taken
+  /// from it) and `sensor_position_m` (relative to the shoulder centre, trunk frame, m; no
+  /// length), and `sensors.torso`. Two-IMU (free-space) boards with the scripted start only.
+  bool torso_imu = false;
+  SegmentConfig torso;
+  SensorConfig torso_sensor;
 
   /// The table-top elbow pivot: elbow_pivot_m, or the default posture.
   Vec3 elbow_pivot() const { return elbow_pivot_m.value_or(default_elbow_pivot(upper_arm.length_m)); }

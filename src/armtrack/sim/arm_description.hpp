@@ -33,6 +33,10 @@ struct ArmDescription {
   /// No start protocol: arm.json says `"start": "free-motion"`, `"elbow": "flexion-pronation"`.
   bool free_motion = false;
   Vec3 elbow_pivot_m = Vec3::Zero();
+  /// A torso IMU (segment `torso`): `torso_segment` is its nominal mounting (sensor → trunk)
+  /// and position relative to the shoulder centre in the trunk frame (length unused).
+  bool torso = false;
+  Segment torso_segment{};
 };
 
 }  // namespace armtrack::sim

@@ -28,6 +28,11 @@ Eigen::Matrix3d rot_z(double a) {
   return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix();
 }
 
+/// The right shoulder centre relative to the hip pivot the trunk leans about, trunk frame, m.
+const Vec3 kShoulderFromHip(0.18, 0.0, 0.45);
+/// Grid of the integrated hip travel, s.
+constexpr double kHipStep = 0.01;
+
 }  // namespace
 
 /// Writes the keyframe script of a session: the start protocol, then the exercise blocks.
@@ -325,6 +330,217 @@ ArmSession::ArmSession(const ArmSessionParams& params) : params_(params) {
   for (int i = 0; i < params.blocks; ++i) b.exercise_block(order[i % 4]);
   b.hold(1.0);
   duration_ = keys_.back().t;
+  if (params.trunk_motion || params.torso_imu) {
+    // The trunk starts to move once the start protocol is done (the protocol needs it still).
+    double t_start = 0.0;
+    for (const ArmBlock& blk : blocks_)
+      if (blk.name == "rest" && !blk.exercise) t_start = blk.t1;
+    build_trunk_script(t_start);
+  }
+}
+
+void ArmSession::build_trunk_script(double t_start) {
+  // Its own stream: the arm's script (and its draws) are the same as without a moving trunk.
+  std::mt19937_64 rng(params_.seed * 0xD1B54A32D192ED03ull + 91);
+  const auto uni = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  walk_hz_ = uni(1.8, 2.0);
+  bounce_m_ = uni(0.015, 0.025);  // 3–5 cm peak to peak
+  walk_speed_ = uni(0.9, 1.2);
+  for (double& p : gait_phase_) p = uni(0, 2 * units::kPi);
+  // Sternum IMU: 18 cm medial of the shoulder centre, in front of it, a little below; strapped
+  // square to the trunk within a few degrees.
+  torso_pos_ = Vec3(-0.18 + uni(-0.02, 0.02), 0.10 + uni(0.0, 0.03), -0.12 + uni(-0.03, 0.03));
+  Vec3 axis(uni(-1, 1), uni(-1, 1), uni(-1, 1));
+  axis.normalize();
+  torso_mounting_ = Eigen::AngleAxisd(deg_to_rad(uni(2.0, 8.0)), axis).toRotationMatrix();
+  trunk_keys_ = {{0.0, {0, 0, 0, 0}}, {t_start, {0, 0, 0, 0}}};
+  if (!params_.trunk_motion) return;
+  const auto now = [&] { return trunk_keys_.back().t; };
+  const auto key = [&](double dt, std::array<double, 4> v) { trunk_keys_.push_back({now() + dt, v}); };
+  const auto last = [&] { return trunk_keys_.back().v; };
+  enum { kYaw, kFwd, kSide, kSpeed };
+  const double end = duration_ - 2.0;
+  int type = 0;  // walking first, then a random sequence
+  while (now() < end - 20.0) {
+    std::array<double, 4> v = last();
+    if (type == 0) {  // walk, with one or two turns, and stop
+      v[kSpeed] = walk_speed_;
+      key(uni(1.0, 1.5), v);
+      const int turns = uni(0, 1) < 0.5 ? 1 : 2;
+      for (int i = 0; i < turns; ++i) {
+        key(uni(3.0, 6.0), v);
+        v[kYaw] += (uni(0, 1) < 0.5 ? -1 : 1) * deg_to_rad(uni(60, 180));
+        key(uni(1.5, 3.0), v);
+      }
+      key(uni(2.0, 5.0), v);
+      v[kSpeed] = 0.0;
+      key(uni(1.0, 1.5), v);
+    } else if (type == 1) {  // lean forward and/or sideways, hold, back
+      const std::array<double, 4> up = v;
+      const double a = deg_to_rad(uni(15, 30));
+      const double dir = uni(0, 1);
+      if (dir < 0.4) {
+        v[kFwd] = a;
+      } else if (dir < 0.8) {
+        v[kSide] = (uni(0, 1) < 0.5 ? -1 : 1) * a;
+      } else {
+        v[kFwd] = a * 0.8;
+        v[kSide] = (uni(0, 1) < 0.5 ? -1 : 1) * a * 0.6;
+      }
+      key(uni(2.0, 4.0), v);
+      key(uni(3.0, 8.0), v);
+      key(uni(2.0, 4.0), up);
+    } else if (type == 2) {  // turn the trunk about the vertical, hold, back (or stay)
+      const std::array<double, 4> before = v;
+      v[kYaw] += (uni(0, 1) < 0.5 ? -1 : 1) * deg_to_rad(uni(20, 45));
+      key(uni(1.5, 3.0), v);
+      key(uni(1.0, 4.0), v);
+      if (uni(0, 1) < 0.6) key(uni(1.5, 3.0), before);
+    } else {  // stand still
+      key(uni(2.0, 6.0), v);
+    }
+    type = static_cast<int>(uni(0, 4));
+  }
+  trunk_keys_.push_back({std::max(now(), duration_), last()});
+  // The hip's horizontal travel (truth positions only; the IMUs use the analytic acceleration).
+  hip_path_.assign(static_cast<std::size_t>(std::ceil(duration_ / kHipStep)) + 2, Vec3::Zero());
+  for (std::size_t i = 1; i < hip_path_.size(); ++i) {
+    const double t = static_cast<double>(i) * kHipStep;
+    hip_path_[i] = hip_path_[i - 1] + 0.5 * kHipStep * (hip_velocity(t - kHipStep) +
+                                                        hip_velocity(t));
+  }
+}
+
+void ArmSession::trunk_keys_at(double t, std::array<double, 4>& v, std::array<double, 4>& dv,
+                               std::array<double, 4>& ddv) const {
+  t = std::clamp(t, 0.0, trunk_keys_.back().t);
+  auto it = std::upper_bound(trunk_keys_.begin(), trunk_keys_.end(), t,
+                             [](double x, const TrunkKey& k) { return x < k.t; });
+  dv.fill(0.0);
+  ddv.fill(0.0);
+  if (it == trunk_keys_.end()) {
+    v = trunk_keys_.back().v;
+    return;
+  }
+  const TrunkKey& k1 = *it;
+  const TrunkKey& k0 = *(it - 1);
+  const double T = k1.t - k0.t;
+  double sj, dsj, ddsj;
+  min_jerk((t - k0.t) / T, sj, dsj, ddsj);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double d = k1.v[i] - k0.v[i];
+    v[i] = k0.v[i] + d * sj;
+    dv[i] = d * dsj / T;
+    ddv[i] = d * ddsj / (T * T);
+  }
+}
+
+Vec3 ArmSession::hip_velocity(double t) const {
+  std::array<double, 4> v, dv, ddv;
+  trunk_keys_at(t, v, dv, ddv);
+  return v[3] * Vec3(-std::sin(v[0]), std::cos(v[0]), 0.0);
+}
+
+TrunkState ArmSession::trunk(double t) const {
+  TrunkState out;
+  if (trunk_keys_.empty()) return out;
+  std::array<double, 4> v, dv, ddv;
+  trunk_keys_at(t, v, dv, ddv);
+  // The gait's oscillations scale with the walking speed: e·A·sin(w t + φ) and its derivatives.
+  const double e = v[3] / walk_speed_, de = dv[3] / walk_speed_, dde = ddv[3] / walk_speed_;
+  const double w = 2 * units::kPi * walk_hz_;
+  const auto osc = [&](double A, double wf, double phase, double out3[3]) {
+    const double s = std::sin(wf * t + phase), c = std::cos(wf * t + phase);
+    out3[0] = e * A * s;
+    out3[1] = A * (de * s + e * wf * c);
+    out3[2] = A * (dde * s + 2 * de * wf * c - e * wf * wf * s);
+  };
+  double yaw_o[3], side_o[3], fwd_o[3], bounce[3];
+  osc(deg_to_rad(3.0), 0.5 * w, gait_phase_[0], yaw_o);   // shoulder girdle rotation per stride
+  osc(deg_to_rad(2.0), 0.5 * w, gait_phase_[1], side_o);  // lateral sway per stride
+  osc(deg_to_rad(1.5), w, gait_phase_[2], fwd_o);         // fore-aft pitch per step
+  osc(bounce_m_, w, gait_phase_[3], bounce);              // vertical bounce per step
+  const double r[3] = {v[0] + yaw_o[0], -(v[1] + fwd_o[0]), v[2] + side_o[0]};
+  const double dr[3] = {dv[0] + yaw_o[1], -(dv[1] + fwd_o[1]), dv[2] + side_o[1]};
+  const double ddr[3] = {ddv[0] + yaw_o[2], -(ddv[1] + fwd_o[2]), ddv[2] + side_o[2]};
+  // trunk → world = Rz(heading)·Rx(−forward lean)·Ry(lean to the right).
+  const Eigen::Matrix3d F1 = rot_z(r[0]);
+  const Eigen::Matrix3d F2 = F1 * rot_x(r[1]);
+  const Eigen::Matrix3d R = F2 * Eigen::AngleAxisd(r[2], Vec3::UnitY()).toRotationMatrix();
+  const Vec3 k[3] = {Vec3::UnitZ(), F1 * Vec3::UnitX(), F2 * Vec3::UnitY()};
+  Vec3 omega = Vec3::Zero(), alpha = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    alpha += ddr[i] * k[i] + dr[i] * omega.cross(k[i]);
+    omega += dr[i] * k[i];
+  }
+  out.q = Quat(R);
+  out.omega = omega;
+  out.alpha = alpha;
+  out.speed = v[3];
+  // The hip pivot: its horizontal travel along the (keyed) heading and the step bounce; the
+  // shoulder sits at kShoulderFromHip from it in the trunk frame (the world origin at t = 0).
+  const Vec3 vh = hip_velocity(t);
+  const Vec3 dir(-std::sin(v[0]), std::cos(v[0]), 0.0), perp(-std::cos(v[0]), -std::sin(v[0]), 0.0);
+  Vec3 hip = -kShoulderFromHip;
+  if (!hip_path_.empty()) {
+    // Cubic Hermite between the integrated travel at the grid points (their velocities exact).
+    const double x = std::clamp(t, 0.0, duration_) / kHipStep;
+    const auto i = std::min(static_cast<std::size_t>(x), hip_path_.size() - 2);
+    const double u = x - static_cast<double>(i);
+    const double t0 = static_cast<double>(i) * kHipStep;
+    const Vec3 v0 = hip_velocity(t0), v1 = hip_velocity(t0 + kHipStep);
+    const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
+    const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+    hip += h00 * hip_path_[i] + h10 * kHipStep * v0 + h01 * hip_path_[i + 1] + h11 * kHipStep * v1;
+  }
+  hip.z() += bounce[0];
+  const Vec3 hip_vel = vh + Vec3(0, 0, bounce[1]);
+  const Vec3 hip_acc = dv[3] * dir + v[3] * dv[0] * perp + Vec3(0, 0, bounce[2]);
+  const Vec3 rs = R * kShoulderFromHip;
+  out.shoulder = hip + rs;
+  out.vel = hip_vel + omega.cross(rs);
+  out.acc = hip_acc + alpha.cross(rs) + omega.cross(omega.cross(rs));
+  return out;
+}
+
+RigidState ArmSession::sensor_state(int imu, double t) const {
+  const ArmTruth tr = truth(t);
+  RigidState rel;  // relative to the trunk (trunk frame)
+  Vec3 w = Vec3::Zero(), a = Vec3::Zero();
+  if (imu == kTorso) {
+    rel.q = Quat(torso_mounting_);
+    rel.pos = torso_pos_;
+  } else {
+    const Quat seg = imu == kUpperArm ? tr.upper_arm : tr.forearm;
+    rel.q = (seg * Quat(mounting_[imu])).normalized();
+    w = imu == kUpperArm ? tr.omega_upper_arm : tr.omega_forearm;
+    a = imu == kUpperArm ? tr.alpha_upper_arm : tr.alpha_forearm;
+    rel.pos = tr.pos_sensor[imu];
+    rel.vel = tr.vel_sensor[imu];
+    rel.acc = imu == kUpperArm ? tr.acc_upper_arm_sensor : tr.acc_forearm_sensor;
+  }
+  RigidState r;
+  if (trunk_keys_.empty()) {  // the trunk is the world
+    r = rel;
+    r.omega = rel.q.conjugate() * w;
+    r.alpha = rel.q.conjugate() * a;
+    return r;
+  }
+  const TrunkState& T = tr.trunk;
+  const Eigen::Matrix3d RT = T.q.toRotationMatrix();
+  const Vec3 w_w = T.omega + RT * w;
+  const Vec3 a_w = T.alpha + RT * a + T.omega.cross(RT * w);
+  const Vec3 p = RT * rel.pos, v = RT * rel.vel;
+  r.q = (T.q * rel.q).normalized();
+  r.omega = r.q.conjugate() * w_w;
+  r.alpha = r.q.conjugate() * a_w;
+  r.pos = T.shoulder + p;
+  r.vel = T.vel + T.omega.cross(p) + v;
+  r.acc = T.acc + RT * rel.acc + T.alpha.cross(p) + T.omega.cross(T.omega.cross(p)) +
+          2.0 * T.omega.cross(v);
+  return r;
 }
 
 ArmJoints table_top_home() {
@@ -445,6 +661,7 @@ ArmTruth ArmSession::truth(double t) const {
   out.acc_upper_arm_sensor = rigid(out.omega_upper_arm, out.alpha_upper_arm, r_ua) + sway;
   out.acc_forearm_sensor = rigid(out.omega_upper_arm, out.alpha_upper_arm, r_el) +
                            rigid(out.omega_forearm, out.alpha_forearm, r_fa) + sway;
+  out.trunk = trunk(t);
   return out;
 }
 
@@ -458,14 +675,21 @@ BoardReading ArmSession::ideal_reading(std::size_t k) const {
   const double t = sample_time(k);
   const ArmTruth tr = truth(t);
   BoardReading out;
-  for (int s = 0; s < 2; ++s) {
-    const Quat seg = s == kUpperArm ? tr.upper_arm : tr.forearm;
-    const Quat c = (seg * Quat(mounting_[s])).normalized();
-    const Vec3 a = s == kUpperArm ? tr.acc_upper_arm_sensor : tr.acc_forearm_sensor;
-    ImuReading& r = out.imu[s];
-    r.acc = c.conjugate() * (a + Vec3(0, 0, kG));
-    const Vec3 w = s == kUpperArm ? tr.omega_upper_arm : tr.omega_forearm;
-    r.gyr = c.conjugate() * w;
+  const int imus = params_.torso_imu ? 3 : 2;
+  for (int s = 0; s < imus; ++s) {
+    ImuReading& r = out.imu[static_cast<std::size_t>(s)];
+    if (trunk_keys_.empty()) {
+      const Quat seg = s == kUpperArm ? tr.upper_arm : tr.forearm;
+      const Quat c = (seg * Quat(mounting_[s])).normalized();
+      const Vec3 a = s == kUpperArm ? tr.acc_upper_arm_sensor : tr.acc_forearm_sensor;
+      r.acc = c.conjugate() * (a + Vec3(0, 0, kG));
+      const Vec3 w = s == kUpperArm ? tr.omega_upper_arm : tr.omega_forearm;
+      r.gyr = c.conjugate() * w;
+    } else {
+      const RigidState st = sensor_state(s, t);
+      r.acc = specific_force(st);
+      r.gyr = st.omega;
+    }
     // Skin contact warms the strapped sensor over minutes (the error model may override this).
     r.temp_c = 24.0 + 7.0 * (1.0 - std::exp(-t / 400.0)) + (s == kForearm ? 0.5 : 0.0);
   }
@@ -487,6 +711,11 @@ ArmDescription ArmSession::description() const {
   }
   d.hook_per_cable = params_.hook_per_cable;
   d.free_motion = params_.start == ArmStart::kFreeMotion;
+  if (params_.torso_imu) {
+    d.torso = true;
+    d.torso_segment.mounting = Eigen::Matrix3d::Identity();  // nominal: square on the sternum
+    d.torso_segment.sensor_position_m = rounded(torso_pos_);
+  }
   if (params_.start == ArmStart::kTableTop) {
     d.table_top = true;
     d.elbow_pivot_m = truth(0.0).elbow;
@@ -544,25 +773,13 @@ void append_arm_truth_row(const ArmTruth& tr, std::vector<double>& row) {
 
 namespace {
 
-/// One IMU of a session as the registry's RigidMotion (earth frame = the body frame).
+/// One IMU of a session as the registry's RigidMotion (earth frame = the world; the body frame
+/// when the trunk does not move).
 class ArmSensorMotion : public RigidMotion {
  public:
   ArmSensorMotion(std::shared_ptr<const ArmSession> s, int segment)
       : s_(std::move(s)), seg_(segment) {}
-  RigidState at(double t) const override {
-    const ArmTruth tr = s_->truth(t);
-    RigidState r;
-    const Quat seg = seg_ == ArmSession::kUpperArm ? tr.upper_arm : tr.forearm;
-    r.q = (seg * Quat(s_->true_mounting(seg_))).normalized();
-    const Vec3 w = seg_ == ArmSession::kUpperArm ? tr.omega_upper_arm : tr.omega_forearm;
-    const Vec3 a = seg_ == ArmSession::kUpperArm ? tr.alpha_upper_arm : tr.alpha_forearm;
-    r.omega = r.q.conjugate() * w;
-    r.alpha = r.q.conjugate() * a;
-    r.pos = tr.pos_sensor[seg_];
-    r.vel = tr.vel_sensor[seg_];
-    r.acc = seg_ == ArmSession::kUpperArm ? tr.acc_upper_arm_sensor : tr.acc_forearm_sensor;
-    return r;
-  }
+  RigidState at(double t) const override { return s_->sensor_state(seg_, t); }
   double duration() const override { return s_->duration(); }
 
  private:
@@ -574,10 +791,10 @@ ArmDescription with_temp_coeffs(ArmDescription d, const ImuErrorProfile& profile
   // The error profile's linear temperature coefficients are what a calibration (issue 5) would
   // have measured for the board; arm.json carries them for the tracker's compensation.
   const bool on = errors && profile.enabled.temperature;
-  for (ArmDescription::Segment& seg : d.segments) {
-    seg.gyro_temp_coeff = on ? profile.gyro.temp_coeff : Vec3::Zero();
-    seg.acc_temp_coeff = on ? profile.acc.temp_coeff : Vec3::Zero();
-    seg.reference_temp_c = profile.reference_temp_c;
+  for (ArmDescription::Segment* seg : {&d.segments[0], &d.segments[1], &d.torso_segment}) {
+    seg->gyro_temp_coeff = on ? profile.gyro.temp_coeff : Vec3::Zero();
+    seg->acc_temp_coeff = on ? profile.acc.temp_coeff : Vec3::Zero();
+    seg->reference_temp_c = profile.reference_temp_c;
   }
   return d;
 }
@@ -616,13 +833,28 @@ MotionScenarioSetup arm_session_setup(std::shared_ptr<const ArmSession> session,
     setup.motion.push_back(std::make_shared<ArmSensorMotion>(session, s));
     setup.temperature.push_back(std::make_shared<WornTemperature>(worn));
   }
+  if (params.torso_imu && !one_imu) {
+    setup.segments.push_back("torso");
+    setup.motion.push_back(std::make_shared<ArmSensorMotion>(session, ArmSession::kTorso));
+    setup.temperature.push_back(std::make_shared<WornTemperature>(worn));
+  }
   setup.cable_pull_mm = [session](double t) { return session->truth(t).cable_mm; };
   setup.cable.hook_per_cable = params.hook_per_cable;
   setup.duration = session->duration();
   setup.arm = with_temp_coeffs(session->description(), options.profile, options.errors);
   setup.extra_truth_columns = arm_truth_columns();
-  setup.extra_truth = [session](double t, std::vector<double>& row) {
-    append_arm_truth_row(session->truth(t), row);
+  const bool trunk = params.trunk_motion || params.torso_imu;
+  if (trunk) {
+    const std::vector<std::string> tc = trunk_truth_columns();
+    setup.extra_truth_columns.insert(setup.extra_truth_columns.end(), tc.begin(), tc.end());
+  }
+  setup.extra_truth = [session, trunk](double t, std::vector<double>& row) {
+    const ArmTruth tr = session->truth(t);
+    append_arm_truth_row(tr, row);
+    if (!trunk) return;
+    const Quat q = canonical(tr.trunk.q);
+    const Vec3& p = tr.trunk.shoulder;
+    row.insert(row.end(), {q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z()});
   };
   return setup;
 }
@@ -632,6 +864,17 @@ ArmSessionParams free_motion_session_params() {
   p.start = ArmStart::kFreeMotion;
   p.torso_sway_m = 0.015;  // postural sway of a seated or standing person, 1–2 cm
   return p;
+}
+
+ArmSessionParams walking_session_params(bool torso) {
+  ArmSessionParams p;
+  p.trunk_motion = true;
+  p.torso_imu = torso;
+  return p;
+}
+
+std::vector<std::string> trunk_truth_columns() {
+  return {"trunk.qw", "trunk.qx", "trunk.qy", "trunk.qz", "shoulder_x", "shoulder_y", "shoulder_z"};
 }
 
 void register_arm_session_scenarios() {
@@ -649,6 +892,21 @@ void register_arm_session_scenarios() {
        "flexion, forearm rotation, rests), torso sway 1.5 cm",
        4 * 60.0, [](const ScenarioOptions& o) {
          return make_arm_session_scenario(free_motion_session_params(), o).scenario;
+       }});
+  register_scenario(
+      {"rehab-walking",
+       "rehab-session's arm on a moving trunk: after the start protocol the patient walks "
+       "(1 m/s, step bounce 3-5 cm at 1.8-2 Hz, turns), leans 15-30 deg forward/sideways and "
+       "turns the trunk, exercising all along; truth relative to the trunk (no torso IMU)",
+       30.0 + 4 * 60.0, [](const ScenarioOptions& o) {
+         return make_arm_session_scenario(walking_session_params(false), o).scenario;
+       }});
+  register_scenario(
+      {"rehab-walking-torso",
+       "rehab-walking with a third IMU on the sternum (segment torso, arm.json "
+       "segments.torso): the tracker reports the arm relative to the trunk",
+       30.0 + 4 * 60.0, [](const ScenarioOptions& o) {
+         return make_arm_session_scenario(walking_session_params(true), o).scenario;
        }});
 }
 

@@ -49,6 +49,24 @@ struct ArmSessionParams {
   double torso_sway_m = 0.0;     ///< amplitude of the shoulder's sway with the torso, m (0 = off)
   double max_rate_dps = 280.0;   ///< movements are slowed so no segment turns faster, °/s
   double hook_per_cable = 2.22;  ///< hook-tip travel per cable travel (r_hook/r_cable, §4.1)
+  /// The trunk moves in the world after the start protocol (walking with turns, leaning,
+  /// rotation about the vertical; docs/arm.md, 'Moving trunk'); the arm's script is the same as
+  /// without it (the trunk has its own random stream). The truth stays relative to the trunk.
+  bool trunk_motion = false;
+  /// A third IMU on the sternum (segment `torso`), written to the CSV and arm.json.
+  bool torso_imu = false;
+};
+
+/// The trunk in the world at one instant (world: z up, x/y the trunk's axes at t = 0): trunk
+/// frame = the arm's body frame (origin the shoulder centre, x right, y forward, z up).
+struct TrunkState {
+  Quat q = Quat::Identity();   ///< trunk → world
+  Vec3 omega = Vec3::Zero();   ///< world frame, rad/s
+  Vec3 alpha = Vec3::Zero();   ///< world frame, rad/s²
+  Vec3 shoulder = Vec3::Zero();  ///< shoulder centre, world, m
+  Vec3 vel = Vec3::Zero();       ///< its velocity, m/s
+  Vec3 acc = Vec3::Zero();       ///< its acceleration, m/s²
+  double speed = 0.0;            ///< walking speed, m/s
 };
 
 /// One exercise block or protocol phase, [t0, t1).
@@ -79,6 +97,7 @@ struct ArmTruth {
   Vec3 pos_sensor[2] = {Vec3::Zero(), Vec3::Zero()};  ///< mounting points, body frame (+ sway), m
   Vec3 vel_sensor[2] = {Vec3::Zero(), Vec3::Zero()};  ///< their velocities, m/s
   bool moving = false;                                ///< some joint is moving
+  TrunkState trunk;  ///< the trunk in the world (identity with trunk_motion off)
 };
 
 class ArmSession {
@@ -106,6 +125,15 @@ class ArmSession {
   const Vec3& sensor_position(int segment) const { return sensor_pos_[segment]; }
   /// Sensor → body orientation of IMU `segment` (0 upper arm, 1 forearm) at time t.
   Quat sensor_orientation(int segment, double t) const;
+  /// State of IMU `imu` (0 upper arm, 1 forearm, 2 torso) in the world (= the body frame when
+  /// the trunk does not move): orientation sensor → world, rates in the sensor frame.
+  RigidState sensor_state(int imu, double t) const;
+  /// The trunk at time t (identity at the origin with trunk_motion off).
+  TrunkState trunk(double t) const;
+  /// The torso IMU: true and nominal mounting (v_trunk = R · v_sensor), position in the trunk
+  /// frame relative to the shoulder centre, m.
+  const Eigen::Matrix3d& torso_mounting() const { return torso_mounting_; }
+  const Vec3& torso_position() const { return torso_pos_; }
   /// What arm.json records of this session: lengths, nominal mountings, sensor positions rounded
   /// to the centimetre (as a clinician would measure them), zero temperature coefficients (the
   /// scenario fills in its error profile's), hook transfer.
@@ -113,6 +141,7 @@ class ArmSession {
 
   static constexpr int kUpperArm = 0;
   static constexpr int kForearm = 1;
+  static constexpr int kTorso = 2;
 
   // Extending a session from outside, e.g. a closed-loop simulated patient that plans its next
   // movement when it sees what happened (simulate/training_patient.hpp): keys are appended in time
@@ -132,6 +161,25 @@ class ArmSession {
     ArmJoints j;
   };
   ArmJoints joints_at(double t, ArmJoints* dq, ArmJoints* ddq) const;
+  /// Trunk keyframes: heading (rad), forward lean, lean to the right (rad), walking speed (m/s).
+  struct TrunkKey {
+    double t;
+    std::array<double, 4> v;
+  };
+  void build_trunk_script(double t_start);
+  void trunk_keys_at(double t, std::array<double, 4>& v, std::array<double, 4>& dv,
+                     std::array<double, 4>& ddv) const;
+  /// The hip pivot's horizontal velocity: the walking speed along the keyed heading, m/s.
+  Vec3 hip_velocity(double t) const;
+
+  std::vector<TrunkKey> trunk_keys_;
+  double walk_hz_ = 1.9;        ///< step frequency, Hz
+  double bounce_m_ = 0.02;      ///< amplitude of the vertical step bounce at walk_speed_, m
+  double walk_speed_ = 1.0;     ///< m/s
+  std::array<double, 4> gait_phase_{};
+  Eigen::Matrix3d torso_mounting_ = Eigen::Matrix3d::Identity();
+  Vec3 torso_pos_ = Vec3::Zero();
+  std::vector<Vec3> hip_path_;  ///< hip pivot's horizontal travel at 100 Hz (truth positions)
 
   ArmSessionParams params_;
   std::vector<Key> keys_;
@@ -156,6 +204,11 @@ ArmSessionScenario make_arm_session_scenario(ArmSessionParams params,
                                              const ScenarioOptions& options);
 /// The `rehab-free-motion` scenario's session: no start protocol, everyday blocks, torso sway.
 ArmSessionParams free_motion_session_params();
+/// The `rehab-walking` scenario's session: rehab-session's arm on a moving trunk; `torso` adds
+/// the torso IMU (`rehab-walking-torso`).
+ArmSessionParams walking_session_params(bool torso);
+/// Truth CSV columns of a moving trunk (trunk → world quaternion, shoulder centre in the world).
+std::vector<std::string> trunk_truth_columns();
 /// The MotionScenario setup of an existing session (built with params.seed = options.seed and
 /// params.rate_hz = options.profile.sample_rate_hz), as make_arm_session_scenario makes it: for a
 /// caller that adds to it (arm.json keys, extra files) before `MotionScenario(setup, options)`.

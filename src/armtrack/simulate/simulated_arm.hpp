@@ -29,6 +29,15 @@ inline arm::ArmConfig arm_config_of(const sim::ArmDescription& d) {
     c.start = "table-top";
     c.elbow_pivot_m = d.elbow_pivot_m;
   }
+  if (d.torso) {
+    c.torso_imu = true;
+    c.torso.mounting = d.torso_segment.mounting;
+    c.torso.sensor_position_m = d.torso_segment.sensor_position_m;
+    c.torso.has_sensor_position = true;
+    c.torso_sensor.gyro_temp_coeff = d.torso_segment.gyro_temp_coeff;
+    c.torso_sensor.acc_temp_coeff = d.torso_segment.acc_temp_coeff;
+    c.torso_sensor.reference_temp_c = d.torso_segment.reference_temp_c;
+  }
   if (d.free_motion) {
     c.start = "free-motion";
     c.elbow = "flexion-pronation";
