@@ -4,6 +4,9 @@
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
 //   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
 //                                              per block after the calibration became confident)
+//   bench_arm --scenario rehab-walking [--torso] [--seeds N] ...   (moving trunk: hook tip, elbow,
+//                                              orientation per block relative to the trunk, and
+//                                              in the world-levelled shoulder frame)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -27,6 +30,7 @@
 #include "armtrack/arm/arm_tracker.hpp"
 #include "armtrack/arm/forearm_tracker.hpp"
 #include "armtrack/arm/free_motion_elbow.hpp"
+#include "armtrack/arm/moving_trunk.hpp"
 #include "armtrack/arm/strapdown.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/units.hpp"
@@ -42,7 +46,7 @@ using namespace armtrack;
 struct SessionData {
   std::shared_ptr<const sim::ArmSession> session;
   arm::ArmConfig config;
-  std::vector<ImuSample> ua, fa;
+  std::vector<ImuSample> ua, fa, torso;  // torso: with --torso only
   std::vector<double> cable;
   /// True gyro bias of each sample after the tracker's temperature compensation (what the
   /// tracker's bias estimate should equal), sensor frames, rad/s: power-on + temperature residual
@@ -57,6 +61,9 @@ bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: th
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
+bool g_walking = false;         // --scenario rehab-walking: the trunk moves (walks, leans, turns)
+bool g_torso = false;           // --torso: with a torso IMU (rehab-walking-torso)
+bool g_trace_trunk = false;     // --trace with --scenario rehab-walking: the trunk estimate every 5 s
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -73,7 +80,9 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     o.profile.acc.bias_instability.setZero();
     o.profile.acc.rate_random_walk.setZero();
   }
-  sim::ArmSessionParams p = g_free_motion ? sim::free_motion_session_params() : sim::ArmSessionParams{};
+  sim::ArmSessionParams p = g_free_motion ? sim::free_motion_session_params()
+                            : g_walking  ? sim::walking_session_params(g_torso)
+                                         : sim::ArmSessionParams{};
   p.blocks = blocks;
   auto sc = sim::make_arm_session_scenario(p, o);
   SessionData d;
@@ -84,6 +93,7 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   d.fa.resize(n);
   d.cable.resize(n);
   d.true_bias.resize(n);
+  if (g_walking && g_torso) d.torso.resize(n);
   if (errors) {
     for (int s = 0; s < 2; ++s) {
       d.true_scale.push_back(sc.scenario->error_model(s).device().gyro_matrix.diagonal() -
@@ -122,6 +132,19 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
       } else {
         d.true_bias[k][s].setZero();
       }
+    }
+    if (!d.torso.empty()) {
+      ImuSample& x = d.torso[k];
+      x.t = t;
+      x.counter = static_cast<std::uint32_t>(k);
+      const auto& prof = sc.scenario->error_model(2).profile();
+      for (int i = 0; i < 3; ++i) {
+        x.gyr[i] = errors ? sim::apply_device_output_stage(r.imu[2].gyr[i], prof.gyro) : r.imu[2].gyr[i];
+        x.acc[i] = errors ? sim::apply_device_output_stage(r.imu[2].acc[i], prof.acc) : r.imu[2].acc[i];
+      }
+      x.temp_c = r.imu[2].temp_c;
+      if (std::getenv("DIAG_TORSO_ACC")) x.acc -= sc.scenario->error_model(2).device().acc_bias;
+      if (std::getenv("DIAG_TORSO_GYR")) x.gyr -= sc.scenario->error_model(2).device().gyro_bias;
     }
     // The board digitises the magnet position on its 12-bit ADC; the PC converts back to mm.
     const double counts = std::round(sim::cable_counts_exact(r.cable_mm) + adc_noise(rng));
@@ -498,6 +521,112 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
   return 0;
 }
 
+/// Moving-trunk sessions: per exercise block, RMS of the hook tip, elbow and mean segment
+/// orientation error relative to the trunk (the truth's frame), and of the hook tip in the
+/// world-levelled frame at the shoulder (the trunk's rotation applied to the truth: what a
+/// tracker without a torso IMU can observe), with the walking share of each block.
+int trunk_accuracy(int seeds, std::uint64_t first, int blocks, bool errors, bool verbose) {
+  std::vector<double> hook, elbow, orient, hook_world;
+  std::printf("%s, %s\n", g_torso ? "rehab-walking-torso (torso IMU)" : "rehab-walking (no torso IMU)",
+              errors ? "ADIS16350 thesis error model" : "error-free");
+  std::printf("seed  hook tip per 60-s block rel. trunk (cm)  | world-levelled (cm)\n");
+  for (int i = 0; i < seeds; ++i) {
+    const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+    const SessionData d = generate(seed, blocks, errors);
+    arm::ArmTracker tracker(d.config, g_params);
+    const std::size_t n = d.ua.size();
+    std::vector<arm::ArmPose> poses(n);
+    std::vector<Quat> trunk_est(n);
+    double acc_err = 0, acc_rms = 0;
+    long acc_n = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k], d.torso.empty() ? nullptr : &d.torso[k]);
+      trunk_est[k] = tracker.trunk().trunk_to_body();
+      const auto lag = static_cast<std::size_t>(std::round(0.25 * d.config.rate_hz));
+      if (g_trace_trunk && k >= lag) {
+        const sim::ArmTruth tr = d.session->truth(d.session->sample_time(k - lag));
+        acc_err += (tracker.trunk().shoulder_acc() - tr.trunk.acc).squaredNorm();
+        acc_rms += tr.trunk.acc.squaredNorm();
+        ++acc_n;
+      }
+      if (g_trace_trunk && k % 500 == 0) {
+        const sim::ArmTruth tr = d.session->truth(d.session->sample_time(k));
+        const Vec3 e = units::rad_to_deg(1.0) *
+                       rotvec_from_quat(tracker.trunk().trunk_to_body() * tr.trunk.q.conjugate());
+        const Vec3 ew = units::rad_to_deg(1.0) *
+                        rotvec_from_quat(tracker.trunk().trunk_to_body() * poses[k].upper_arm *
+                                         (tr.trunk.q * tr.upper_arm).conjugate());
+        std::printf("  t %6.1f trunk err %6.2f %6.2f %6.2f°  heading %7.2f°  sigma %.3f  speed %.1f"
+                    "  upper arm (world) %6.2f %6.2f %6.2f°\n",
+                    d.session->sample_time(k), e.x(), e.y(), e.z(),
+                    units::rad_to_deg(tracker.trunk().heading()), tracker.trunk().disturbance_sigma(),
+                    tr.trunk.speed, ew.x(), ew.y(), ew.z());
+      }
+    }
+    if (!tracker.calibration().done) {
+      std::fprintf(stderr, "seed %llu: calibration did not complete\n",
+                   static_cast<unsigned long long>(seed));
+      continue;
+    }
+    if (g_trace_trunk)
+      std::printf("  shoulder acceleration: RMS %.3f m/s², error RMS %.3f m/s²\n",
+                  std::sqrt(acc_rms / acc_n), std::sqrt(acc_err / acc_n));
+    std::string line, world_line;
+    for (const sim::ArmBlock& b : d.session->blocks()) {
+      if (!b.exercise) continue;
+      double h = 0, e = 0, o = 0, hw = 0, walk = 0, ht = 0;
+      int m = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const double t = d.session->sample_time(k);
+        if (t < b.t0 || t >= b.t1) continue;
+        const sim::ArmTruth tr = d.session->truth(t);
+        const arm::ArmPose& p = poses[k];
+        h += (p.hook - tr.hook).squaredNorm();
+        e += (p.elbow - tr.elbow).squaredNorm();
+        o += 0.5 * (std::pow(units::rad_to_deg(rotation_angle(p.upper_arm * tr.upper_arm.conjugate())), 2) +
+                    std::pow(units::rad_to_deg(rotation_angle(p.forearm * tr.forearm.conjugate())), 2));
+        hw += (p.hook - tr.trunk.q * tr.hook).squaredNorm();
+        // Diagnosis: the arm in the body frame put into the true trunk's (not the torso's).
+        ht += (tr.trunk.q.conjugate() * (trunk_est[k] * p.hook) - tr.hook).squaredNorm();
+        walk += tr.trunk.speed > 0.1 ? 1 : 0;
+        ++m;
+      }
+      hook.push_back(std::sqrt(h / m));
+      elbow.push_back(std::sqrt(e / m));
+      orient.push_back(std::sqrt(o / m));
+      hook_world.push_back(std::sqrt(hw / m));
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " %5.2f", 100 * hook.back());
+      line += buf;
+      std::snprintf(buf, sizeof buf, " %5.2f", 100 * hook_world.back());
+      world_line += buf;
+      if (verbose)
+        std::printf("  %-22s hook %5.2f cm elbow %5.2f cm orient %5.2f° world hook %5.2f cm "
+                    "(true trunk %5.2f cm) walking %2.0f %%\n",
+                    b.name.c_str(), 100 * hook.back(), 100 * elbow.back(), orient.back(),
+                    100 * hook_world.back(), 100 * std::sqrt(ht / m), 100 * walk / m);
+    }
+    std::printf("%4llu %s  |%s\n", static_cast<unsigned long long>(seed), line.c_str(), world_line.c_str());
+  }
+  if (hook.empty()) return 1;
+  const auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  const auto worst = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  std::printf("\n%d sessions x %d blocks of 60 s, RMS over each block (%zu blocks):\n", seeds,
+              blocks, hook.size());
+  std::printf("| metric | mean over blocks | worst block |\n|---|---|---|\n");
+  std::printf("| hook tip rel. trunk | %.2f cm | %.2f cm |\n", 100 * mean(hook), 100 * worst(hook));
+  std::printf("| elbow rel. trunk | %.2f cm | %.2f cm |\n", 100 * mean(elbow), 100 * worst(elbow));
+  std::printf("| orientation rel. trunk (mean of both segments) | %.2f° | %.2f° |\n", mean(orient),
+              worst(orient));
+  std::printf("| hook tip, world-levelled shoulder frame | %.2f cm | %.2f cm |\n",
+              100 * mean(hook_world), 100 * worst(hook_world));
+  return 0;
+}
+
 int accuracy(int argc, char** argv) {
   int seeds = 10, blocks = 4;
   std::uint64_t first = 1;
@@ -520,6 +649,10 @@ int accuracy(int argc, char** argv) {
       g_split = true;
     else if (a == "--free-motion")
       g_free_motion = true;
+    else if (a == "--scenario" && i + 1 < argc && std::string(argv[i + 1]) == "rehab-walking")
+      g_walking = true, ++i;
+    else if (a == "--torso")
+      g_torso = true;
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
       ++i;
     else if (a == "--set" && i + 1 < argc && set_param(argv[i + 1]))
@@ -527,11 +660,18 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion]\n");
+                   "[--verbose] [--trace] [--set param=value] [--free-motion] "
+                   "[--scenario rehab-walking [--torso]]\n");
       return 2;
     }
   }
   if (g_free_motion) return free_motion_accuracy(seeds, first, blocks, errors, verbose);
+  if (g_torso && !g_walking) {
+    std::fprintf(stderr, "bench_arm: --torso needs --scenario rehab-walking\n");
+    return 2;
+  }
+  g_trace_trunk = trace;
+  if (g_walking) return trunk_accuracy(seeds, first, blocks, errors, verbose);
   std::vector<BlockScore> all;
   for (int i = 0; i < seeds; ++i) {
     const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
@@ -640,7 +780,7 @@ BENCHMARK(BM_ArmTrackerUpdate);
 /// One recorded session per start path, fed to ArmTracker::update in BM_ArmTrackerPath.
 struct PathFeed {
   arm::ArmConfig config;
-  std::vector<ImuSample> ua, fa;
+  std::vector<ImuSample> ua, fa, torso;  // torso: with --torso only
   std::vector<double> cable;
 };
 

@@ -7,6 +7,7 @@
 
 #include "armtrack/arm/hook_opening.hpp"
 #include "armtrack/arm/joint_angles.hpp"
+#include "armtrack/arm/moving_trunk.hpp"
 #include "armtrack/arm/rest_detector.hpp"
 #include "armtrack/arm/start_calibration.hpp"
 #include "armtrack/arm/two_segment_ekf.hpp"
@@ -62,7 +63,8 @@ struct ArmTracker::Impl {
              RestDetector(tracking_rest_params(p), c.rate_hz)},
         // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
-        hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
+        hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz),
+        trunk(c, delay) {
     if (c.start == "free-motion" && c.elbow == "flexion-pronation")
       elbow_free = std::make_unique<ElbowFreeMotionCalibrator>(c, p.free_motion_elbow);
     else if (c.start == "free-motion")
@@ -104,7 +106,8 @@ struct ArmTracker::Impl {
     // Replay the start protocol from the N-pose: the filter then enters tracking with the biases
     // and mountings refined by the calibration movements.
     const auto& buf = calibrator.buffer();
-    for (std::size_t i = calibrator.npose_begin(); i < buf.size(); ++i) step(buf[i]);
+    for (std::size_t i = calibrator.npose_begin(); i < buf.size(); ++i) step(buf[i], false);
+    trunk.start();
     calibration = r;
     calibration.t_end = pose.t;
     calibration.confidence = 1.0;
@@ -121,7 +124,7 @@ struct ArmTracker::Impl {
     ekf.init(in);
     for (auto& d : rest) d.reset();
     delayed.clear();
-    for (const TwoImuSample& x : elbow_free->replay()) step(x);
+    for (const TwoImuSample& x : elbow_free->replay()) step(x, false);
     calibration.t_end = pose.t;
   }
 
@@ -166,7 +169,7 @@ struct ArmTracker::Impl {
   /// never reach the gyro-bias update as if they were rest), and so that its angular
   /// acceleration is a centred derivative. The reported orientation is the filter's, turned
   /// forward through the delayed samples by their (bias-corrected) gyro.
-  void step(const TwoImuSample& s) {
+  void step(const TwoImuSample& s, bool live) {
     bool quiet = true;
     for (int k = 0; k < 2; ++k) quiet &= rest[k].update(s.gyr[k] - ekf.gyro_bias(k), s.acc[k]);
     delayed.push_back(s);
@@ -186,7 +189,9 @@ struct ArmTracker::Impl {
         }
         alpha[k] = den > 0 ? Vec3(num / (den / config.rate_hz)) : Vec3::Zero();
       }
+      trunk.before_update(ekf, live, delayed[i0].gyr[0], alpha[0], delayed[i0].acc[0]);
       ekf.update(delayed[i0].gyr, delayed[i0].acc, alpha, quiet);
+      trunk.after_update(ekf);
       fed_gyr = delayed[i0].gyr;
       while (delayed.size() > delay + kAlphaHalf) delayed.pop_front();
     }
@@ -208,7 +213,16 @@ struct ArmTracker::Impl {
     return q.normalized();
   }
 
-  const ArmPose& update(const ImuSample& ua, const ImuSample& fa, double cable_mm) {
+  const ArmPose& update(const ImuSample& ua, const ImuSample& fa, double cable_mm,
+                        const ImuSample* torso) {
+    if (trunk.has_torso()) {
+      ImuSample c;
+      if (torso) {
+        c = *torso;
+        calib::apply(config.torso_sensor, c);
+      }
+      trunk.add_torso(torso ? &c : nullptr);
+    }
     TwoImuSample s;
     const SensorConfig* sc[2] = {&config.upper_arm_sensor, &config.forearm_sensor};
     const ImuSample* in[2] = {&ua, &fa};
@@ -234,18 +248,20 @@ struct ArmTracker::Impl {
         pose.calibration = CalibrationState::kTracking;
         pose.calibration_progress = 1.0;
       } else {
-        step(s);
+        step(s, true);
       }
       pose.calibration_confidence = calibration.confidence;
     } else {
       if (!calibrate_or_step(
               calibrator, s, pose, [&] { start_tracking(); },
-              [&](const TwoImuSample& x) { step(x); }))
+              [&](const TwoImuSample& x) { step(x, true); }))
         return pose;
       pose.calibration_confidence = 1.0;
     }
-    set_segments((predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized(),
-                 (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized());
+    // With a torso IMU the pose is relative to the trunk (body → trunk; identity without one).
+    const Quat to_trunk = trunk.trunk_to_body().conjugate();
+    set_segments((to_trunk * predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized(),
+                 (to_trunk * predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized());
     return pose;
   }
 
@@ -263,6 +279,7 @@ struct ArmTracker::Impl {
   std::unique_ptr<FreeMotionTracker> free;  // the free-motion start of a hinge, else nullptr
   std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
   int free_calibrations = 0;                // free->calibrations() already copied
+  MovingTrunk trunk;  // torso IMU / shoulder acceleration (docs/arm.md, 'Moving trunk')
 };
 
 ArmTracker::ArmTracker(const ArmConfig& config, const ArmTrackerParams& params)
@@ -272,8 +289,11 @@ ArmTracker::ArmTracker(ArmTracker&&) noexcept = default;
 ArmTracker& ArmTracker::operator=(ArmTracker&&) noexcept = default;
 
 const ArmPose& ArmTracker::update(const ImuSample& upper_arm, const ImuSample& forearm,
-                                  double cable_mm) {
-  return impl_->update(upper_arm, forearm, cable_mm);
+                                  double cable_mm, const ImuSample* torso) {
+  return impl_->update(upper_arm, forearm, cable_mm, torso);
+}
+const MovingTrunk& ArmTracker::trunk() const {
+  return impl_->trunk;
 }
 const ArmPose& ArmTracker::pose() const {
   return impl_->pose;

@@ -47,6 +47,7 @@ struct CalibrationResult {
 };
 
 class ElbowFreeMotionCalibrator;
+class MovingTrunk;
 
 class ArmTracker {
  public:
@@ -59,8 +60,10 @@ class ArmTracker {
   /// finite) and the cable sensor position in mm (NaN if absent; `forearm.cable_mm` is used
   /// then). Constant work per sample, except one replay of the buffered start protocol (≈ 30 s
   /// of samples) at the moment calibration completes.
+  /// `torso`: the torso IMU's sample of the same instant when arm.json has segments.torso
+  /// (nullptr: none; the pose is then relative to the trunk, docs/arm.md 'Moving trunk').
   const ArmPose& update(const ImuSample& upper_arm, const ImuSample& forearm,
-                        double cable_mm = kNaN);
+                        double cable_mm = kNaN, const ImuSample* torso = nullptr);
 
   const ArmPose& pose() const;
   const CalibrationResult& calibration() const;
@@ -80,6 +83,8 @@ class ArmTracker {
   /// The two-segment filter's current mounting of segment `s` (0 upper arm, 1 forearm),
   /// v_seg = R · v_sensor.
   Eigen::Matrix3d mounting(int s) const;
+  /// The moving-trunk model (torso IMU, shoulder disturbance level).
+  const MovingTrunk& trunk() const;
   /// Starts over (new session: waits for the still N-pose again).
   void reset();
 

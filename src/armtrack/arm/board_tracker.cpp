@@ -41,10 +41,10 @@ BoardTracker::BoardTracker(const ArmConfig& config, TrackingMode mode,
 }
 
 const ArmPose& BoardTracker::update(const ImuSample* upper_arm, const ImuSample& forearm,
-                                    double cable_mm) {
+                                    double cable_mm, const ImuSample* torso) {
   if (one_) return one_->update(forearm, cable_mm);
   if (!upper_arm) throw std::logic_error("BoardTracker: free-space mode needs the upper arm");
-  return two_->update(*upper_arm, forearm, cable_mm);
+  return two_->update(*upper_arm, forearm, cable_mm, torso);
 }
 
 const ArmPose& BoardTracker::pose() const {

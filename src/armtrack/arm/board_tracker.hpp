@@ -26,9 +26,10 @@ class BoardTracker {
   BoardTracker(const ArmConfig& config, TrackingMode mode, const ArmTrackerParams& params = {});
   TrackingMode mode() const { return mode_; }
   /// One sample per IMU of the same instant; `upper_arm` is ignored (may be nullptr) in
-  /// table-top mode and required in free-space mode.
+  /// table-top mode and required in free-space mode; `torso` (optional) is used when arm.json
+  /// has segments.torso (ArmTracker::update).
   const ArmPose& update(const ImuSample* upper_arm, const ImuSample& forearm,
-                        double cable_mm = kNaN);
+                        double cable_mm = kNaN, const ImuSample* torso = nullptr);
   const ArmPose& pose() const;
   const CalibrationResult& calibration() const;
   void reset();

@@ -136,7 +136,8 @@ void TwoSegmentEkf::propagate(const std::array<Vec3, 2>& rate, bool hold) {
 
 void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Vec3, 2>& alpha,
                                const std::array<Vec3, 2>& f) {
-  const Vec3 g_up(0, 0, kG);
+  // Gravity's reaction plus the shoulder's acceleration (zero on a fixed shoulder), body frame.
+  const Vec3 g_up = Vec3(0, 0, kG) + shoulder_acc_;
   const double white = p.acc_noise * p.acc_noise / dt_;
   Eigen::Matrix<double, 6, 1> y;
   Eigen::Matrix<double, 6, kN> H = Eigen::Matrix<double, 6, kN>::Zero();
@@ -181,6 +182,17 @@ void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Ve
                     white +
                     p.alpha_sigma * p.alpha_sigma * (p_[1].squaredNorm() + len_[0] * len_[0]);
   R.block<3, 3>(3, 3).diagonal().setConstant(sf);
+  common_residual_ = 0.5 * (Cu * y.head<3>() + Cf * y.tail<3>());
+  common_residual_var_ = 0.25 * (su + sf);
+  if (shoulder_sigma_ > 0) {
+    // The unknown part of the shoulder's acceleration, a body-frame vector common to both
+    // sensors: Cuᵀ·e and Cfᵀ·e, correlated.
+    const double v = shoulder_sigma_ * shoulder_sigma_;
+    R.block<3, 3>(0, 0).diagonal().array() += v;
+    R.block<3, 3>(3, 3).diagonal().array() += v;
+    R.block<3, 3>(0, 3) = v * Cu.transpose() * Cf;
+    R.block<3, 3>(3, 0) = R.block<3, 3>(0, 3).transpose();
+  }
   correct<6>(y, H, R);
 }
 

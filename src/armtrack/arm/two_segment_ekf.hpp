@@ -1,4 +1,5 @@
-// Error-state Kalman filter on a two-segment arm (upper arm, forearm), fixed shoulder; SI units,
+// Error-state Kalman filter on a two-segment arm (upper arm, forearm), shoulder fixed or with a
+// given acceleration (set_shoulder); SI units,
 // orientations sensor → body, mountings sensor → segment. See docs/arm.md, 'How it works' (step 3).
 #pragma once
 
@@ -86,6 +87,19 @@ class TwoSegmentEkf {
   double length(int s) const { return len_[s]; }
   const Mat& covariance() const { return P_; }
 
+  // Moving trunk (docs/arm.md, 'Moving trunk'): the shoulder's acceleration enters both
+  // accelerometer models; what is not known of it is a disturbance common to both sensors.
+  /// The shoulder's acceleration (body frame, m/s²) the following updates add to both
+  /// accelerometer models, and the σ per axis of its unknown part, m/s² (0, 0: fixed shoulder).
+  void set_shoulder(const Vec3& acc, double sigma) {
+    shoulder_acc_ = acc;
+    shoulder_sigma_ = sigma;
+  }
+  /// Body-frame mean of the two accelerometers' innovations at the latest update, m/s² (an
+  /// unmodelled shoulder acceleration shows here), and the model's σ² per axis for it.
+  const Vec3& common_residual() const { return common_residual_; }
+  double common_residual_var() const { return common_residual_var_; }
+
  private:
   void propagate(const std::array<Vec3, 2>& rate, bool hold);
   void update_acc(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& alpha,
@@ -106,6 +120,10 @@ class TwoSegmentEkf {
   Mat P_;
   std::array<Vec3, 2> prev_gyr_{};
   bool started_ = false;
+  Vec3 shoulder_acc_ = Vec3::Zero();
+  double shoulder_sigma_ = 0.0;
+  Vec3 common_residual_ = Vec3::Zero();
+  double common_residual_var_ = 0.0;
 };
 
 }  // namespace armtrack::arm
