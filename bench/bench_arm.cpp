@@ -47,6 +47,7 @@ struct SessionData {
   std::shared_ptr<const sim::ArmSession> session;
   arm::ArmConfig config;
   std::vector<ImuSample> ua, fa, torso;  // torso: with --torso only
+  Vec3 torso_acc_bias = Vec3::Zero();     // its accelerometer's power-on bias (diagnosis)
   std::vector<double> cable;
   /// True gyro bias of each sample after the tracker's temperature compensation (what the
   /// tracker's bias estimate should equal), sensor frames, rad/s: power-on + temperature residual
@@ -93,7 +94,10 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   d.fa.resize(n);
   d.cable.resize(n);
   d.true_bias.resize(n);
-  if (g_walking && g_torso) d.torso.resize(n);
+  if (g_walking && g_torso) {
+    d.torso.resize(n);
+    if (errors) d.torso_acc_bias = sc.scenario->error_model(2).device().acc_bias;
+  }
   if (errors) {
     for (int s = 0; s < 2; ++s) {
       d.true_scale.push_back(sc.scenario->error_model(s).device().gyro_matrix.diagonal() -
@@ -568,9 +572,16 @@ int trunk_accuracy(int seeds, std::uint64_t first, int blocks, bool errors, bool
                    static_cast<unsigned long long>(seed));
       continue;
     }
-    if (g_trace_trunk)
+    if (g_trace_trunk) {
       std::printf("  shoulder acceleration: RMS %.3f m/s², error RMS %.3f m/s²\n",
                   std::sqrt(acc_rms / acc_n), std::sqrt(acc_err / acc_n));
+      if (!d.torso.empty()) {
+        const Vec3 b = tracker.trunk().torso_acc_bias();
+        const Vec3 bt = d.torso_acc_bias;
+        std::printf("  torso acc bias: estimated %.3f %.3f %.3f, true %.3f %.3f %.3f m/s²\n", b.x(),
+                    b.y(), b.z(), bt.x(), bt.y(), bt.z());
+      }
+    }
     std::string line, world_line;
     for (const sim::ArmBlock& b : d.session->blocks()) {
       if (!b.exercise) continue;
@@ -781,6 +792,7 @@ BENCHMARK(BM_ArmTrackerUpdate);
 struct PathFeed {
   arm::ArmConfig config;
   std::vector<ImuSample> ua, fa, torso;  // torso: with --torso only
+  Vec3 torso_acc_bias = Vec3::Zero();     // its accelerometer's power-on bias (diagnosis)
   std::vector<double> cable;
 };
 

@@ -42,6 +42,49 @@ TEST(ArmRecording, NamesTheSegmentsFoundWhenOneIsMissing) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
 }
 
+/// What track_arm_recording throws ("" when it does not).
+std::string arm_error(const ArmRecordingRun& run, const ArmRecordingHooks& hooks = {}) {
+  try {
+    track_arm_recording(run, hooks);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ArmRecording, ATorsoInArmJsonNeedsTorsoColumnsAndBadTorsoValuesAreNamed) {
+  testing::TempDir dir;
+  write_still_arm_csv(dir / "two.csv", 50);
+  arm::ArmConfig c = small_arm();
+  c.torso_imu = true;
+  ArmRecordingRun run{(dir / "two.csv").string(), c, "arm.json", (dir / "out.csv").string(), false};
+  EXPECT_NE(arm_error(run).find("missing segment 'torso' (arm.json has segments.torso"),
+            std::string::npos);
+  // Torso columns with a value that is not a number: the file and line.
+  {
+    std::ofstream f(dir / "three.csv");
+    f << "t,upper_arm.gx,upper_arm.gy,upper_arm.gz,upper_arm.ax,upper_arm.ay,upper_arm.az,"
+         "forearm.gx,forearm.gy,forearm.gz,forearm.ax,forearm.ay,forearm.az,"
+         "torso.gx,torso.gy,torso.gz,torso.ax,torso.ay,torso.az\n";
+    for (int i = 0; i < 50; ++i)
+      f << i * 0.01 << ",0,0,0,0,0,9.81,0,0,0,0,0,9.81,0,0," << (i == 7 ? "nan" : "0")
+        << ",0,0,9.81\n";
+  }
+  run.input = (dir / "three.csv").string();
+  const std::string e = arm_error(run);
+  EXPECT_NE(e.find("three.csv:9"), std::string::npos) << e;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.csv"));
+  // Torso columns that arm.json does not describe are ignored, with a warning.
+  run.config = small_arm();
+  std::vector<std::string> messages;
+  ArmRecordingHooks hooks;
+  hooks.message = [&](const std::string& m) { messages.push_back(m); };
+  arm_error(run, hooks);
+  EXPECT_TRUE(std::any_of(messages.begin(), messages.end(), [](const std::string& m) {
+    return m.find("torso.* columns ignored") != std::string::npos;
+  }));
+}
+
 TEST(ArmRecording, WithoutTheStartProtocolReportsAllProgressAndWritesNothing) {
   testing::TempDir dir;
   write_still_arm_csv(dir / "still.csv", 50);

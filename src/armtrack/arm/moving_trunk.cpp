@@ -16,7 +16,7 @@ constexpr int kAlphaHalf = 3;  ///< the torso's angular acceleration: slope over
 /// the heading fit's memory.
 constexpr double kResidualTau = 0.5;
 constexpr double kHighPassTau = 2.0;
-constexpr double kHeadingTau = 60.0;
+constexpr double kHeadingTau = 200.0;
 /// 1σ of the nominal mounting's heading (a sternum strap put on square), rad, and of one
 /// sample of the upper arm's estimate of the shoulder's acceleration (its lever-arm model), m/s².
 constexpr double kHeadingPriorSigma = 0.15;
@@ -35,6 +35,8 @@ constexpr long kRestSamplesMax = 3000;
 constexpr double kStillWindowS = 3.0;
 constexpr double kStillGyroSpread = 0.05;  // rad/s
 constexpr double kStillAccSpread = 0.15;   // m/s²
+/// Time constant of the torso accelerometer's bias estimate, s.
+constexpr double kAccBiasTau = 20.0;
 /// The torso filter's inclination time constant, s.
 constexpr double kTorsoTauAcc = 10.0;
 
@@ -79,10 +81,16 @@ void MovingTrunk::add_torso(const ImuSample* torso) {
       torso_bias_ += (torso->gyr - torso_bias_) / static_cast<double>(torso_rest_samples_);
     }
     const Vec3 gyr = torso->gyr - torso_bias_;
-    torso_->update(gyr, torso->acc, nullptr);
+    const Vec3 acc = torso->acc - torso_acc_bias_;
+    torso_->update(gyr, acc, nullptr);
+    // The accelerometer's bias: the filter levels the earth-frame mean of the specific force, so
+    // a bias fixed in the sensor shows as a mismatch in the sensor frame once the trunk has
+    // turned (the filter's level lags the bias' new direction) and along gravity at any time.
+    const Vec3 r = acc - torso_->quat6d().conjugate() * Vec3(0, 0, kG);
+    if (torso_rest_samples_ > 0) torso_acc_bias_ += r / (kAccBiasTau * config_.rate_hz);
     e.valid = true;
     e.gyr = gyr - torso_->gyro_bias();
-    e.acc = torso->acc;
+    e.acc = acc;
     // The filter has integrated this sample's rate over the interval after it: step back to
     // the sample's instant (docs/arm.md, free-motion 'Timing').
     e.q = (torso_->quat6d() * quat_from_rotvec(-e.gyr / config_.rate_hz)).normalized();
@@ -120,6 +128,7 @@ void MovingTrunk::start() {
   started_ = torso_ && !buf_.empty() && buf_.back().valid;
   if (!started_) return;
   q_cal_ = buf_.back().q;
+  acc_bias_cal_ = torso_acc_bias_;
   // Sensor → trunk (= body now) is the nominal mounting: the yaw that takes the torso filter's
   // earth there.
   const Eigen::Matrix3d r = config_.torso.mounting * q_cal_.toRotationMatrix().transpose();
@@ -158,7 +167,7 @@ void MovingTrunk::before_update(TwoSegmentEkf& ekf, bool live, const Vec3& gyr_u
   const Vec3 alpha_t = num / (den / config_.rate_hz);
   const double h = heading();
   // Sensor → trunk: the trunk is the body frame at start().
-  const Eigen::Matrix3d mount = (yaw(h) * q_cal_).toRotationMatrix();
+  const Eigen::Matrix3d mount = (yaw(h) * q_cal()).toRotationMatrix();
   const Vec3 to_shoulder = mount.transpose() * (-config_.torso.sensor_position_m);
   const Vec3 f_shoulder = e.acc + rigid(e.gyr, alpha_t, to_shoulder);
   const Vec3 a_earth = e.q * f_shoulder - Vec3(0, 0, kG);  // torso filter's earth
@@ -187,6 +196,14 @@ void MovingTrunk::before_update(TwoSegmentEkf& ekf, bool live, const Vec3& gyr_u
   heading_energy_ = heading_energy_ * keep + std::norm(zt);
 }
 
+Quat MovingTrunk::q_cal() const {
+  // At start() the filter levelled the sensor's gravity u = q⁻¹·z with the bias then unknown
+  // inside it; u* is that direction without the part of the bias learnt since.
+  const Vec3 u = q_cal_.conjugate() * Vec3::UnitZ();
+  const Vec3 u_true = (kG * u - (torso_acc_bias_ - acc_bias_cal_)).normalized();
+  return (q_cal_ * Quat::FromTwoVectors(u_true, u)).normalized();
+}
+
 double MovingTrunk::heading_sigma() const {
   return std::min(units::kPi, kArmShoulderAccSigma / std::sqrt(heading_energy_));
 }
@@ -200,7 +217,7 @@ void MovingTrunk::after_update(const TwoSegmentEkf& ekf) {
 Quat MovingTrunk::trunk_to_body() const {
   if (!started_ || buf_.empty() || !buf_.back().valid) return Quat::Identity();
   const Quat y = yaw(heading());
-  return (y * buf_.back().q * q_cal_.conjugate() * y.conjugate()).normalized();
+  return (y * buf_.back().q * q_cal().conjugate() * y.conjugate()).normalized();
 }
 
 double MovingTrunk::disturbance_sigma() const {

@@ -49,6 +49,8 @@ class MovingTrunk {
   double disturbance_sigma() const;
   /// The shoulder's acceleration given to the filter's latest update, body frame, m/s².
   const Vec3& shoulder_acc() const { return shoulder_acc_; }
+  /// The torso accelerometer's bias estimate, sensor frame, m/s².
+  const Vec3& torso_acc_bias() const { return torso_acc_bias_; }
   /// Heading of the torso filter's earth in the body frame, rad, and its 1σ.
   double heading() const { return std::arg(heading_sum_); }
   double heading_sigma() const;
@@ -65,6 +67,7 @@ class MovingTrunk {
   std::unique_ptr<fusion::Vqf> torso_;
   RestDetector torso_rest_;
   Vec3 torso_bias_ = Vec3::Zero();  // gyro bias from the trunk's rests, rad/s
+  Vec3 torso_acc_bias_ = Vec3::Zero();  // accelerometer bias, m/s²
   long torso_rest_samples_ = 0;
   // Before the first bias: the last kStillWindowS of raw samples (a still trunk turns not at all,
   // whatever its bias: the gyro's spread, not its mean, tells).
@@ -74,6 +77,10 @@ class MovingTrunk {
   std::deque<Entry> buf_;
   bool started_ = false;
   Quat q_cal_ = Quat::Identity();
+  Vec3 acc_bias_cal_ = Vec3::Zero();  // torso_acc_bias_ at start()
+  /// The torso's orientation at start() with the accelerometer bias learnt since then removed
+  /// from its inclination.
+  Quat q_cal() const;
   std::complex<double> heading_sum_{1.0, 0.0};
   double heading_energy_ = 0.0;  // Σ |high-passed torso acceleration|², (m/s²)² · samples
   Eigen::Vector2d mean_t_ = Eigen::Vector2d::Zero(), mean_a_ = Eigen::Vector2d::Zero();

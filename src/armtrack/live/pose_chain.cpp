@@ -10,13 +10,14 @@ namespace armtrack::live {
 
 namespace {
 
-/// Segment index (0 upper arm, 1 forearm) of each sensor id, −1 for none.
-std::array<int, 4> segment_of_sensor(const std::vector<std::string>& segments) {
+/// Segment index (0 upper arm, 1 forearm, 2 torso when `torso`) of each sensor id, −1 for none.
+std::array<int, 4> segment_of_sensor(const std::vector<std::string>& segments, bool torso) {
   std::array<int, 4> out{-1, -1, -1, -1};
   for (std::size_t id = 0; id < segments.size() && id < out.size(); ++id) {
     for (int seg = 0; seg < 2; ++seg) {
       if (segments[id] == kSegmentNames[static_cast<std::size_t>(seg)]) out[id] = seg;
     }
+    if (torso && segments[id] == "torso") out[id] = 2;
   }
   return out;
 }
@@ -28,13 +29,17 @@ bool has(const std::array<int, 4>& of_sensor, int segment) {
 }  // namespace
 
 PoseChain::PoseChain(const arm::ArmConfig& config, const std::vector<std::string>& segments)
-    : slot_of_sensor_(segment_of_sensor(segments)),
+    : slot_of_sensor_(segment_of_sensor(segments, config.torso_imu)),
       tracker_(config, arm::tracking_mode_for(config, has(slot_of_sensor_, 0),
                                               has(slot_of_sensor_, 1))),
-      grouper_(tracker_.mode() == arm::TrackingMode::kTableTop ? 1 : 2) {
+      // A third slot for a torso IMU that arm.json describes (docs/arm.md, 'Moving trunk').
+      grouper_(tracker_.mode() == arm::TrackingMode::kTableTop ? 1
+               : has(slot_of_sensor_, 2)                       ? 3
+                                                               : 2) {
   // Table-top: the forearm is the only slot (an upper-arm id cannot occur here).
   if (tracker_.mode() == arm::TrackingMode::kTableTop)
     for (int& slot : slot_of_sensor_) slot = slot == 1 ? 0 : -1;
+  torso_ = has(slot_of_sensor_, 2);
 }
 
 std::optional<LiveFrame> PoseChain::add(const ImuSample& s) {
@@ -59,7 +64,8 @@ std::optional<LiveFrame> PoseChain::add(const ImuSample& s) {
   }
   const ImuSample& up = *group->samples[0];
   const ImuSample& fore = *group->samples[1];
-  f.pose = tracker_.update(&up, fore, std::isfinite(fore.cable_mm) ? fore.cable_mm : up.cable_mm);
+  f.pose = tracker_.update(&up, fore, std::isfinite(fore.cable_mm) ? fore.cable_mm : up.cable_mm,
+                           torso_ ? &*group->samples[2] : nullptr);
   f.received = std::max(up.host_time, fore.host_time);
   for (std::size_t i = 0; i < 2; ++i) {
     const ImuSample& x = *group->samples[i];

@@ -19,7 +19,8 @@ namespace armtrack::live {
 
 class PoseChain {
  public:
-  /// `segments`: the segment of each sensor id ("upper_arm", "forearm"; the session's order).
+  /// `segments`: the segment of each sensor id ("upper_arm", "forearm", "torso"; the session's
+  /// order); a torso sensor is tracked when arm.json has segments.torso, ignored otherwise.
   /// Both segments: the two-IMU tracker (free-space); the forearm alone: the table-top tracker.
   /// Throws InputError (one line) without a forearm IMU or when arm.json does not fit the mode
   /// (arm::tracking_mode_for).
@@ -38,11 +39,12 @@ class PoseChain {
   void recalibrate() { tracker_.reset(); }
 
  private:
-  std::array<int, 4> slot_of_sensor_{-1, -1, -1, -1};  // sensor id → 0 upper arm, 1 forearm
+  std::array<int, 4> slot_of_sensor_{-1, -1, -1, -1};  // sensor id → 0 upper arm, 1 forearm, 2 torso
   arm::BoardTracker tracker_;
   // Two IMUs: slot 0 upper arm, 1 forearm; table-top: slot 0 the forearm.
   protocol::CounterGrouper grouper_;
   std::uint64_t incomplete_ = 0;
+  bool torso_ = false;  // slot 2: a torso IMU (arm.json segments.torso and a "torso" sensor)
 };
 
 /// Replays a raw log (.atlog) through the decoder, the device codec and a PoseChain — the

@@ -60,6 +60,18 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
       upper ? segment_of(table, input, "upper_arm", "'upper_arm'") : io::ImuRecording{};
   if (mode == arm::TrackingMode::kTableTop)
     message("forearm IMU only: table-top mode (elbow on the pivot, upper arm not measured)");
+  // A torso IMU (docs/arm.md, 'Moving trunk'): used when arm.json describes it.
+  const bool torso_cols = std::find(segs.begin(), segs.end(), "torso") != segs.end();
+  const bool use_torso = config.torso_imu && mode == arm::TrackingMode::kFreeSpace;
+  if (use_torso && !torso_cols)
+    throw InputError(input + ":1: missing segment 'torso' (arm.json has segments.torso: columns "
+                     "torso.gx…; or remove segments.torso to track without it)");
+  if (torso_cols && !use_torso)
+    message("warning: " + input + ": torso.* columns ignored (" + run.config_name +
+            " has no segments.torso)");
+  const io::ImuRecording torso =
+      use_torso ? segment_of(table, input, "torso", "'torso'") : io::ImuRecording{};
+  if (use_torso) message("torso IMU: the pose is relative to the trunk");
   const std::size_t n = fa.samples.size();
   if (n < 2) throw InputError(input + ": needs at least two samples");
   if (fa.rate_hz > 0 && std::abs(fa.rate_hz - config.rate_hz) > 0.05 * config.rate_hz) {
@@ -78,7 +90,8 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
   for (std::size_t i = 0; i < n; ++i) {
     if (hooks.interrupted && hooks.interrupted()) return {};
     const double cable = cable_col ? table.at(i, *cable_col) : kNaN;
-    const arm::ArmPose& p = tracker.update(upper ? &ua.samples[i] : nullptr, fa.samples[i], cable);
+    const arm::ArmPose& p = tracker.update(upper ? &ua.samples[i] : nullptr, fa.samples[i], cable,
+                                           use_torso ? &torso.samples[i] : nullptr);
     const Quat qu = canonical(p.upper_arm), qf = canonical(p.forearm);
     row = {p.t,
            p.elbow.x(),
