@@ -47,6 +47,7 @@ struct CalibrationResult {
 };
 
 class ElbowFreeMotionCalibrator;
+class MovingTrunk;
 
 class ArmTracker {
  public:
@@ -61,8 +62,10 @@ class ArmTracker {
   /// of samples) at the moment calibration completes (the flexion-pronation free-motion start
   /// spreads its fits and its replay over the samples: ElbowFreeMotionParams::fit_budget,
   /// replay_per_sample).
+  /// `torso`: the torso IMU's sample of the same instant when arm.json has segments.torso
+  /// (nullptr: none); with it the pose is relative to the trunk (docs/arm.md 'Moving trunk').
   const ArmPose& update(const ImuSample& upper_arm, const ImuSample& forearm,
-                        double cable_mm = kNaN);
+                        double cable_mm = kNaN, const ImuSample* torso = nullptr);
 
   const ArmPose& pose() const;
   const CalibrationResult& calibration() const;
@@ -82,6 +85,8 @@ class ArmTracker {
   /// The two-segment filter's current mounting of segment `s` (0 upper arm, 1 forearm),
   /// v_seg = R · v_sensor.
   Eigen::Matrix3d mounting(int s) const;
+  /// The moving-trunk model (torso IMU, shoulder disturbance level).
+  const MovingTrunk& trunk() const;
   /// Starts over (new session: waits for the still N-pose again).
   void reset();
 
