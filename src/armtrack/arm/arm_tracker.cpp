@@ -1,5 +1,6 @@
 #include "armtrack/arm/arm_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 
@@ -62,7 +63,8 @@ struct ArmTracker::Impl {
              RestDetector(tracking_rest_params(p), c.rate_hz)},
         // Half a rest window: the rest flag of the sample fed is then centred on it.
         delay(static_cast<std::size_t>(std::round(0.5 * p.rest_window_s * c.rate_hz))),
-        hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz) {
+        hook(HookOpeningParams{.hook_per_cable = c.hook_per_cable}, c.rate_hz),
+        slip(p.slip, c.rate_hz) {
     if (c.start == "free-motion" && c.elbow == "flexion-pronation")
       elbow_free = std::make_unique<ElbowFreeMotionCalibrator>(c, p.free_motion_elbow);
     else if (c.start == "free-motion")
@@ -108,6 +110,75 @@ struct ArmTracker::Impl {
     calibration = r;
     calibration.t_end = pose.t;
     calibration.confidence = 1.0;
+    slip.reset();
+    watch_slip = true;
+    watch_fed = fed;
+  }
+
+  /// The slip watch's look-back: a snapshot of the filter every snapshot_s and the samples
+  /// stepped since the oldest one (kept over StrapSlipParams::lookback_s).
+  void keep_for_replay(const TwoImuSample& s) {
+    const auto period = std::lround(params.slip.snapshot_s * config.rate_hz);
+    if (snapshots.empty() || stepped - snapshots.back().stepped >= period) {
+      snapshots.push_back(Snapshot{ekf, rest, delayed, fed_gyr, fed, stepped});
+      const auto keep = static_cast<std::size_t>(
+          std::ceil(params.slip.lookback_s / params.slip.snapshot_s)) + 1;
+      while (snapshots.size() > keep) snapshots.pop_front();
+    }
+    if (history.empty()) history_begin = stepped;
+    history.push_back(s);
+    while (history_begin < snapshots.front().stepped) {
+      history.pop_front();
+      ++history_begin;
+    }
+  }
+
+  /// The scripted start's strap-slip watch, after each filter update while tracking. On a slip
+  /// the filter goes back to a state from before the slip's onset, the slipped sensor's mounting
+  /// is re-opened at the onset and the samples since are replayed: what the filter did with the
+  /// slipped samples before the watch saw it is undone.
+  void watch_for_slip(const std::array<Vec3, 2>& gyr) {
+    const double r = params.slip.motion_rate;
+    const bool informative =
+        ekf.corrected_rate(0, gyr[0]).norm() > r || ekf.corrected_rate(1, gyr[1]).norm() > r;
+    const int s = slip.update(ekf.innovation(), informative);
+    if (s < 0) return;
+    slipped = s;
+    slip_sigma_before = mounting_sigma(s);
+    const long onset = watch_fed + slip.onset();
+    reopen_at = onset - std::lround(params.slip.onset_lead_s * config.rate_hz);
+    // The newest snapshot taken before the re-opening, then the samples since, again.
+    std::size_t i = snapshots.size();
+    while (i > 0 && snapshots[i - 1].fed > reopen_at) --i;
+    const Snapshot& back = snapshots[i > 0 ? i - 1 : 0];
+    const long now = stepped;
+    ekf = back.ekf;
+    rest = back.rest;
+    delayed = back.delayed;
+    fed_gyr = back.fed_gyr;
+    fed = back.fed;
+    stepped = back.stepped;
+    watch_slip = false;
+    const std::size_t first = static_cast<std::size_t>(back.stepped - history_begin);
+    for (std::size_t k = first; k < history.size(); ++k) step(history[k]);
+    (void)now;
+    watch_slip = true;
+    reopen_at = -1;
+    snapshots.clear();
+  }
+
+  /// 1σ of segment s's mounting about its x and y axes (those the hook tip depends on), rad.
+  double mounting_sigma(int s) const {
+    const int m = TwoSegmentEkf::kM + 3 * s;
+    return std::sqrt(0.5 * ekf.covariance().block<2, 2>(m, m).trace());
+  }
+
+  /// 1 once calibrated; after a slip, how far the re-opened mounting's σ is back to its value
+  /// before the slip (0 at the slip).
+  double scripted_confidence() const {
+    if (slipped < 0) return 1.0;
+    const double now = mounting_sigma(slipped), open = params.slip.reopen_sigma;
+    return std::clamp((open - now) / std::max(open - slip_sigma_before, 1e-9), 0.0, 1.0);
   }
 
   /// The free-motion start of an anatomical elbow: the two-segment filter starts from the
@@ -167,6 +238,8 @@ struct ArmTracker::Impl {
   /// acceleration is a centred derivative. The reported orientation is the filter's, turned
   /// forward through the delayed samples by their (bias-corrected) gyro.
   void step(const TwoImuSample& s) {
+    if (watch_slip) keep_for_replay(s);
+    ++stepped;
     bool quiet = true;
     for (int k = 0; k < 2; ++k) quiet &= rest[k].update(s.gyr[k] - ekf.gyro_bias(k), s.acc[k]);
     delayed.push_back(s);
@@ -186,8 +259,11 @@ struct ArmTracker::Impl {
         }
         alpha[k] = den > 0 ? Vec3(num / (den / config.rate_hz)) : Vec3::Zero();
       }
+      if (fed == reopen_at) ekf.reopen_mounting(slipped, params.slip.reopen_sigma);
       ekf.update(delayed[i0].gyr, delayed[i0].acc, alpha, quiet);
       fed_gyr = delayed[i0].gyr;
+      ++fed;
+      if (watch_slip) watch_for_slip(fed_gyr);
       while (delayed.size() > delay + kAlphaHalf) delayed.pop_front();
     }
     pose.at_rest = quiet;
@@ -242,7 +318,7 @@ struct ArmTracker::Impl {
               calibrator, s, pose, [&] { start_tracking(); },
               [&](const TwoImuSample& x) { step(x); }))
         return pose;
-      pose.calibration_confidence = 1.0;
+      pose.calibration_confidence = scripted_confidence();
     }
     set_segments((predicted_sensor(0) * ekf.mounting(0).conjugate()).normalized(),
                  (predicted_sensor(1) * ekf.mounting(1).conjugate()).normalized());
@@ -263,6 +339,23 @@ struct ArmTracker::Impl {
   std::unique_ptr<FreeMotionTracker> free;  // the free-motion start of a hinge, else nullptr
   std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
   int free_calibrations = 0;                // free->calibrations() already copied
+  StrapSlipMonitor slip;                     // the scripted start's strap-slip watch
+  bool watch_slip = false;                   // tracking after the scripted start
+  int slipped = -1;                          // segment of the latest slip, −1: none
+  double slip_sigma_before = 0;              // its mounting σ before the slip, rad
+  long fed = 0, stepped = 0;  // filter updates and samples stepped so far
+  long watch_fed = 0;         // `fed` when the watch started
+  long reopen_at = -1;        // replaying a slip: re-open the mounting before this update
+  struct Snapshot {
+    TwoSegmentEkf ekf;
+    std::array<RestDetector, 2> rest;
+    std::deque<TwoImuSample> delayed;
+    std::array<Vec3, 2> fed_gyr;
+    long fed, stepped;
+  };
+  std::deque<Snapshot> snapshots;    // the slip watch's look-back, oldest first
+  std::deque<TwoImuSample> history;  // samples stepped since snapshots.front()
+  long history_begin = 0;            // `stepped` of history.front()
 };
 
 ArmTracker::ArmTracker(const ArmConfig& config, const ArmTrackerParams& params)
@@ -292,6 +385,12 @@ const FreeMotionTracker* ArmTracker::free_motion() const {
 }
 const ElbowFreeMotionCalibrator* ArmTracker::free_motion_elbow() const {
   return impl_->elbow_free.get();
+}
+int ArmTracker::slips() const {
+  return impl_->free ? impl_->free->slips() : impl_->slip.slips();
+}
+const StrapSlipMonitor& ArmTracker::slip_monitor() const {
+  return impl_->slip;
 }
 Eigen::Matrix3d ArmTracker::mounting(int s) const {
   return impl_->ekf.mounting(s).toRotationMatrix();

@@ -8,6 +8,7 @@
 #include "armtrack/arm/arm_pose.hpp"
 #include "armtrack/arm/elbow_axis_estimation.hpp"
 #include "armtrack/arm/free_motion_tracker.hpp"
+#include "armtrack/arm/strap_slip_monitor.hpp"
 #include "armtrack/arm/two_segment_ekf.hpp"
 #include "armtrack/core/sample.hpp"
 
@@ -33,6 +34,7 @@ struct ArmTrackerParams {
   FreeMotionParams free_motion;         ///< the `free-motion` start of a hinge (free_motion_tracker.hpp)
   /// The `free-motion` start of an arm with "elbow": "flexion-pronation" (free_motion_elbow.hpp).
   ElbowFreeMotionParams free_motion_elbow;
+  StrapSlipParams slip;  ///< strap-slip watch of the scripted start (strap_slip_monitor.hpp)
 };
 
 /// What the start protocol measured.
@@ -77,6 +79,11 @@ class ArmTracker {
   /// The free-motion start of an anatomical elbow (nullptr unless arm.json says "free-motion"
   /// with "elbow": "flexion-pronation").
   const ElbowFreeMotionCalibrator* free_motion_elbow() const;
+  /// Detected strap slips so far, either start path (scripted: the slipped mounting is re-opened
+  /// and re-estimated while tracking goes on; free motion: FreeMotionTracker::slips()).
+  int slips() const;
+  /// The scripted start's strap-slip watch (its statistics; not used by the free-motion starts).
+  const StrapSlipMonitor& slip_monitor() const;
   /// The two-segment filter's current mounting of segment `s` (0 upper arm, 1 forearm),
   /// v_seg = R · v_sensor.
   Eigen::Matrix3d mounting(int s) const;

@@ -181,7 +181,7 @@ void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Ve
                     white +
                     p.alpha_sigma * p.alpha_sigma * (p_[1].squaredNorm() + len_[0] * len_[0]);
   R.block<3, 3>(3, 3).diagonal().setConstant(sf);
-  correct<6>(y, H, R);
+  correct<6>(y, H, R, innovation_.acc.data());
 }
 
 void TwoSegmentEkf::update_hinge() {
@@ -198,7 +198,7 @@ void TwoSegmentEkf::update_hinge() {
   H.block<1, 3>(0, kM + 3) = u.transpose() * Sf * skew(Vec3::UnitZ());
   Eigen::Matrix<double, 1, 1> R;
   R(0) = p.hinge_sigma * p.hinge_sigma;
-  correct<1>(y, H, R);
+  correct<1>(y, H, R, &innovation_.hinge);
 }
 
 void TwoSegmentEkf::update_rest(const std::array<Vec3, 2>& gyr) {
@@ -217,7 +217,7 @@ void TwoSegmentEkf::update_rest(const std::array<Vec3, 2>& gyr) {
 template <int M>
 void TwoSegmentEkf::correct(const Eigen::Matrix<double, M, 1>& y,
                             const Eigen::Matrix<double, M, kN>& H,
-                            const Eigen::Matrix<double, M, M>& R) {
+                            const Eigen::Matrix<double, M, M>& R, double* nis_per_3) {
   // H is block-sparse (each measurement sees a few 3-state blocks): P Hᵀ and H P Hᵀ over the
   // blocks it touches only.
   Eigen::Matrix<double, kN, M> PHt = Eigen::Matrix<double, kN, M>::Zero();
@@ -231,6 +231,15 @@ void TwoSegmentEkf::correct(const Eigen::Matrix<double, M, 1>& y,
   // Gate gross outliers (a knock on the sensor, a slipped strap): scale R up instead of trusting.
   Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   const double nis = y.dot(llt.solve(y));
+  if (nis_per_3 != nullptr) {
+    if constexpr (M % 3 == 0) {
+      for (int b = 0; b < M; b += 3)
+        nis_per_3[b / 3] = y.template segment<3>(b).dot(
+            S.template block<3, 3>(b, b).ldlt().solve(y.template segment<3>(b)));
+    } else {
+      *nis_per_3 = nis;
+    }
+  }
   const double gate = kGatePerDim * M + kGateOffset;
   if (nis > gate) {
     S += R * (nis / gate - 1.0);
@@ -246,6 +255,18 @@ void TwoSegmentEkf::correct(const Eigen::Matrix<double, M, 1>& y,
   P_.template selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0);
   P_.template triangularView<Eigen::StrictlyUpper>() = P_.transpose();
   inject(dx);
+}
+
+void TwoSegmentEkf::reopen_mounting(int s, double sigma) {
+  // P += G·σ²I·Gᵀ with G = [S; I] over (orientation, mounting) of segment s, S = segment → body:
+  // the same rotation w, seen in the body frame (S w) and in the segment frame (w).
+  const Eigen::Matrix3d Sm = segment(s).toRotationMatrix();
+  const double v = sigma * sigma;
+  const int th = kTheta + 3 * s, mo = kM + 3 * s;
+  P_.block<3, 3>(th, th) += v * Sm * Sm.transpose();
+  P_.block<3, 3>(th, mo) += v * Sm;
+  P_.block<3, 3>(mo, th) += v * Sm.transpose();
+  P_.block<3, 3>(mo, mo) += v * Eigen::Matrix3d::Identity();
 }
 
 void TwoSegmentEkf::inject(const Eigen::Matrix<double, kN, 1>& dx) {

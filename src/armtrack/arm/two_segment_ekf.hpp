@@ -86,6 +86,20 @@ class TwoSegmentEkf {
   double length(int s) const { return len_[s]; }
   const Mat& covariance() const { return P_; }
 
+  /// Normalised innovations of the latest update, before the outlier gate: per segment, the
+  /// accelerometer's yᵀS⁻¹y (its own 3×3 block of S; χ² with 3 degrees of freedom when the model
+  /// holds), and the hinge constraint's y²/S (χ², 1 degree). What the strap-slip watch reads.
+  struct Innovation {
+    std::array<double, 2> acc{{0.0, 0.0}};
+    double hinge = 0.0;
+  };
+  const Innovation& innovation() const { return innovation_; }
+  /// A strap slip of segment `s`'s sensor by an unknown rotation (σ `sigma` rad about each axis):
+  /// the sensor's orientation and its mounting turn together (the segment does not move), so
+  /// both errors grow by the same rotation, correlated as at the N-pose; the motion after the
+  /// slip re-estimates them.
+  void reopen_mounting(int s, double sigma);
+
  private:
   void propagate(const std::array<Vec3, 2>& rate, bool hold);
   void update_acc(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& alpha,
@@ -94,7 +108,7 @@ class TwoSegmentEkf {
   void update_rest(const std::array<Vec3, 2>& gyr);
   template <int M>
   void correct(const Eigen::Matrix<double, M, 1>& innovation, const Eigen::Matrix<double, M, kN>& H,
-               const Eigen::Matrix<double, M, M>& R);
+               const Eigen::Matrix<double, M, M>& R, double* nis_per_3 = nullptr);
   void inject(const Eigen::Matrix<double, kN, 1>& dx);
 
   TwoSegmentEkfParams p;
@@ -106,6 +120,7 @@ class TwoSegmentEkf {
   Mat P_;
   std::array<Vec3, 2> prev_gyr_{};
   bool started_ = false;
+  Innovation innovation_;
 };
 
 }  // namespace armtrack::arm

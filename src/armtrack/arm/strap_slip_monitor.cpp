@@ -1,0 +1,51 @@
+#include "armtrack/arm/strap_slip_monitor.hpp"
+
+#include <cmath>
+
+namespace armtrack::arm {
+
+StrapSlipMonitor::StrapSlipMonitor(const StrapSlipParams& params, double rate_hz)
+    : p_(params), rate_hz_(rate_hz) {
+  reset();
+}
+
+void StrapSlipMonitor::reset() {
+  for (std::size_t s = 0; s < 2; ++s) {
+    window_[s] = ExpMean(p_.window_s * rate_hz_, 3.0);
+    level_[s] = ExpMean(p_.level_s * rate_hz_, 3.0);
+    held_[s] = HeldExceedance(p_.hold_s * rate_hz_);
+  }
+  settle_ = std::lround(p_.settle_s * rate_hz_);
+}
+
+int StrapSlipMonitor::update(const TwoSegmentEkf::Innovation& nis, bool informative) {
+  const long index = samples_++;
+  if (!p_.enabled || !informative) return -1;
+  int slipped = -1;
+  double worst = 0.0;
+  for (std::size_t s = 0; s < 2; ++s) {
+    const double w = window_[s].add(nis.acc[s]);
+    const double limit = std::max(p_.factor * level_[s].value(), p_.floor);
+    const bool over = w > limit;
+    if (!over) level_[s].add(w);
+    const bool held = held_[s].update(over && settle_ == 0, index);
+    // Both over the limit (an upper-arm slip also moves the elbow the forearm feels): the one
+    // further over it slipped.
+    if (held && w / limit > worst) {
+      worst = w / limit;
+      slipped = static_cast<int>(s);
+      onset_ = held_[s].run_start();
+    }
+  }
+  if (settle_ > 0) --settle_;
+  if (slipped < 0) return -1;
+  ++slips_;
+  for (std::size_t s = 0; s < 2; ++s) {
+    held_[s].reset();
+    window_[s].set(level_[s].value());
+  }
+  settle_ = std::lround(p_.settle_s * rate_hz_);
+  return slipped;
+}
+
+}  // namespace armtrack::arm

@@ -1,0 +1,99 @@
+// Strap-slip watch of the scripted start path: reads the two-segment filter's normalised
+// innovations (dimensionless χ² values) sample by sample and says which segment's sensor slipped.
+// See docs/arm.md, 'Strap slip'.
+#pragma once
+
+#include <algorithm>
+#include <array>
+
+#include "armtrack/arm/two_segment_ekf.hpp"
+
+namespace armtrack::arm {
+
+/// Mean over an exponential window of `n` samples (a = 1/n); starts at `initial`.
+class ExpMean {
+ public:
+  explicit ExpMean(double samples = 1.0, double initial = 0.0)
+      : a_(1.0 / std::max(samples, 1.0)), v_(initial) {}
+  double add(double x) { return v_ += a_ * (x - v_); }
+  double value() const { return v_; }
+  void set(double v) { v_ = v; }
+
+ private:
+  double a_, v_;
+};
+
+/// Counts consecutive samples over a limit; true once `hold` samples in a row were over it.
+class HeldExceedance {
+ public:
+  explicit HeldExceedance(double hold_samples = 1.0) : hold_(hold_samples) {}
+  /// `index`: the caller's count of this sample (where the run began: run_start()).
+  bool update(bool over, long index = 0) {
+    if (over && count_ == 0) start_ = index;
+    count_ = over ? count_ + 1 : 0;
+    return static_cast<double>(count_) >= hold_;
+  }
+  void reset() { count_ = 0; }
+  long run_start() const { return start_; }
+
+ private:
+  double hold_;
+  long count_ = 0, start_ = 0;
+};
+
+struct StrapSlipParams {
+  bool enabled = true;
+  /// A sample is informative when either segment turns faster than this, rad/s (at rest the
+  /// accelerometer innovations are small whatever the mounting: the filter holds the pose).
+  double motion_rate = 0.3;
+  double window_s = 2.0;  ///< window of the innovation statistic (informative motion), s
+  /// The running level the window is compared with: mean over this much informative motion,
+  /// updated only while the window is not above the limit, s.
+  double level_s = 60.0;
+  /// Informative motion after calibration (or after a slip) that only builds the level, s.
+  double settle_s = 10.0;
+  /// Slip of a segment: its window's mean accelerometer NIS above `factor` × its level and above
+  /// `floor` (χ², 3 degrees of freedom: mean 3 when the model holds), for `hold_s` of
+  /// informative motion in a row.
+  double factor = 4.0;
+  double floor = 6.0;
+  double hold_s = 2.0;
+  /// σ the slipped sensor's mounting (and orientation, with it) is re-opened with, rad.
+  double reopen_sigma = 0.35;
+  /// On a slip the filter goes back to before the onset (snapshots every snapshot_s, kept over
+  /// lookback_s) and re-opens the mounting onset_lead_s before the run above the limit began.
+  double snapshot_s = 1.0;
+  double lookback_s = 20.0;
+  double onset_lead_s = 0.2;
+};
+
+class StrapSlipMonitor {
+ public:
+  StrapSlipMonitor(const StrapSlipParams& params, double rate_hz);
+
+  /// One filter update's innovations; `informative` as StrapSlipParams::motion_rate says.
+  /// Returns the segment (TwoSegmentEkf::kUpperArm / kForearm) whose strap slipped at this
+  /// sample, or −1. After a slip the watch settles again before it can fire.
+  int update(const TwoSegmentEkf::Innovation& nis, bool informative);
+  /// Starts over (at the end of a calibration).
+  void reset();
+  int slips() const { return slips_; }
+  /// Samples fed so far (informative or not), and where the latest slip's run above the limit
+  /// began (an estimate of the slip's onset, late by the window's rise time).
+  long samples() const { return samples_; }
+  long onset() const { return onset_; }
+  /// The window's mean accelerometer NIS of segment s and its running level.
+  double statistic(int s) const { return window_[static_cast<std::size_t>(s)].value(); }
+  double level(int s) const { return level_[static_cast<std::size_t>(s)].value(); }
+
+ private:
+  StrapSlipParams p_;
+  double rate_hz_;
+  std::array<ExpMean, 2> window_, level_;
+  std::array<HeldExceedance, 2> held_;
+  long settle_ = 0;  // informative samples of the settle period still to go
+  long samples_ = 0, onset_ = 0;
+  int slips_ = 0;
+};
+
+}  // namespace armtrack::arm
