@@ -4,6 +4,8 @@
 //   bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] [--verbose]
 //   bench_arm --free-motion [--seeds N] ...   (`rehab-free-motion`: no start protocol; hook tip
 //                                              per block after the calibration became confident)
+//   bench_arm --slip DEG [--slip-upper-arm]   (the forearm's, or upper arm's, sensor turns by
+//                                              DEG on its segment 30 s into the first block)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -57,6 +59,9 @@ bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: th
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
+double g_slip_deg = 0;          // --slip DEG: a strap slip 30 s into the first exercise block
+int g_slip_segment = 1;         // --slip-upper-arm: of the upper arm's sensor (else the forearm's)
+int g_slips = 0;                // strap slips the tracker detected, all sessions
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -127,6 +132,24 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     const double counts = std::round(sim::cable_counts_exact(r.cable_mm) + adc_noise(rng));
     d.cable[k] = errors ? sim::cable_mm_from_counts(counts) : r.cable_mm;
   }
+  if (g_slip_deg != 0) {
+    // From t_slip the sensor sits turned on its segment: its samples rotated (v_new = q·v_old).
+    const Vec3 axis = g_slip_segment == 1 ? Vec3(0.3, -0.4, 1.0) : Vec3(0.5, 0.3, 1.0);
+    const Quat q = quat_from_rotvec(units::deg_to_rad(g_slip_deg) * axis.normalized());
+    double t_slip = 0;
+    for (const sim::ArmBlock& b : d.session->blocks()) {
+      if (b.exercise) {
+        t_slip = b.t0 + 30.0;
+        break;
+      }
+    }
+    std::vector<ImuSample>& v = g_slip_segment == 1 ? d.fa : d.ua;
+    for (ImuSample& x : v) {
+      if (x.t < t_slip) continue;
+      x.gyr = q * x.gyr;
+      x.acc = q * x.acc;
+    }
+  }
   return d;
 }
 
@@ -155,6 +178,10 @@ bool set_param(const std::string& kv) {
   if (eq == std::string::npos) return false;
   const std::string k = kv.substr(0, eq);
   const double v = std::atof(kv.c_str() + eq + 1);
+  if (k == "slip_enabled") {  // the scripted start's strap-slip watch on (1) or off (0)
+    g_params.slip.enabled = v != 0;
+    return true;
+  }
   using P = arm::ArmTrackerParams;
   using E = arm::TwoSegmentEkfParams;
   struct F {
@@ -228,6 +255,13 @@ std::vector<BlockScore> score(const SessionData& d, bool verbose, bool trace = f
     poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
     biases[k] = {tracker.gyro_bias_upper_arm(), tracker.gyro_bias_forearm()};
   }
+  g_slips += tracker.slips();
+  if (verbose && tracker.slips() > 0)
+    std::printf("  strap slips detected: %d (peak window/limit %.2f)\n", tracker.slips(),
+                tracker.slip_monitor().peak_ratio());
+  if (verbose && tracker.slips() == 0)
+    std::printf("  no strap slip detected (peak window/limit %.2f)\n",
+                tracker.slip_monitor().peak_ratio());
   if (!tracker.calibration().done) {
     std::fprintf(stderr, "calibration did not complete\n");
     return {};
@@ -518,6 +552,10 @@ int accuracy(int argc, char** argv) {
       trace = true;
     else if (a == "--split")
       g_split = true;
+    else if (a == "--slip" && i + 1 < argc)
+      g_slip_deg = std::atof(argv[++i]);
+    else if (a == "--slip-upper-arm")
+      g_slip_segment = 0;
     else if (a == "--free-motion")
       g_free_motion = true;
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
@@ -527,7 +565,8 @@ int accuracy(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion]\n");
+                   "[--verbose] [--trace] [--set param=value] [--free-motion] "
+                   "[--slip DEG [--slip-upper-arm]]\n");
       return 2;
     }
   }
@@ -574,6 +613,8 @@ int accuracy(int argc, char** argv) {
               mean.single_plain, worst.single_plain);
   std::printf("| hook tip, one IMU, ZUPT strapdown | %.3g m | %.3g m | — |\n", mean.single_zupt,
               worst.single_zupt);
+  std::printf("| strap slips detected (scripted path) | %d in %d sessions | | %s |\n", g_slips, seeds,
+              g_slip_deg != 0 ? "1 per session" : "0");
   std::printf("\nHook tip and orientation by position of the block in the session (drift):\n");
   for (int b = 0; b < blocks; ++b) {
     double h = 0, o = 0, c = 0, hd[2] = {0, 0}, in[2] = {0, 0};

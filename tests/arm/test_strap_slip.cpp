@@ -3,8 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <random>
 #include <vector>
 
 #include "armtrack/arm/arm_tracker.hpp"
@@ -25,6 +24,7 @@ struct SlipRun {
   std::vector<double> hook_rms;       ///< hook-tip RMS per 10 s after the slip (or calibration), m
   double before_slip_rms = 0;         ///< hook-tip RMS from calibration to the slip, m
   double min_confidence = 1;          ///< lowest calibration_confidence after the slip
+  double peak_ratio = 0;              ///< the watch's highest window / limit
 };
 
 /// A `rehab-session` with the thesis' error model; from t_slip (seconds after calibration; < 0:
@@ -40,7 +40,6 @@ SlipRun run(std::uint64_t seed, int blocks, int segment, const Quat& slip, doubl
   sim::BoardSource& src = sc.scenario->source();
   SlipRun out;
   double sum = 0, n = 0, before = 0, nb = 0, bin_end = 0;
-  const bool trace = std::getenv("SLIP_TRACE") != nullptr;
   for (std::size_t k = 0; k < sc.session->sample_count(); ++k) {
     const double t = sc.session->sample_time(k);
     const sim::BoardReading r = src.sample(t);
@@ -63,12 +62,6 @@ SlipRun run(std::uint64_t seed, int blocks, int segment, const Quat& slip, doubl
       bin_end = t + (t_slip >= 0 ? t_slip : 0) + 10;
     }
     const double e2 = (pose.hook - sc.session->truth(t).hook).squaredNorm();
-    if (trace && k % 50 == 0) {
-      const auto& m = tracker.slip_monitor();
-      std::printf("%7.1f hook %6.2f cm  nis ua %7.2f (lvl %5.2f) fa %7.2f (lvl %5.2f)  conf %.2f slips %d\n",
-                  t, 100 * std::sqrt(e2), m.statistic(0), m.level(0), m.statistic(1), m.level(1),
-                  pose.calibration_confidence, tracker.slips());
-    }
     if (!slipped && t_slip >= 0) {
       before += e2;
       nb += 1;
@@ -86,22 +79,91 @@ SlipRun run(std::uint64_t seed, int blocks, int segment, const Quat& slip, doubl
   }
   out.before_slip_rms = nb > 0 ? std::sqrt(before / nb) : 0;
   out.slips = tracker.slips();
+  out.peak_ratio = tracker.slip_monitor().peak_ratio();
   return out;
 }
 
-TEST(StrapSlip, ForearmSensorSlipIsDetectedAndTheHookTipRecovers) {
-  const Quat slip = quat_from_rotvec(deg_to_rad(35.0) * Vec3(0.3, -0.4, 1.0).normalized());
-  for (std::uint64_t seed : {1u, 2u}) {
-    ArmTrackerParams prm;
-    if (const char* e = std::getenv("SLIP_SET"))
-      std::sscanf(e, "%lf,%lf,%lf,%lf", &prm.slip.onset_lead_s, &prm.slip.reopen_sigma,
-                  &prm.slip.motion_rate, &prm.slip.hold_s);
-    const SlipRun r = run(seed, 2, TwoSegmentEkf::kForearm, slip, 30.0, prm);
-    std::printf("seed %llu: detected %.1f s after, before %.2f cm, bins:", static_cast<unsigned long long>(seed),
-                r.detected - r.t_calibrated - 30, 100 * r.before_slip_rms);
-    for (double h : r.hook_rms) std::printf(" %.2f", 100 * h);
-    std::printf("\n");
+/// Hook-tip RMS over the bins from 10 s after the slip on (the first bin holds the detection).
+double after_first_bin(const SlipRun& r, double* worst) {
+  double sum = 0;
+  *worst = 0;
+  for (std::size_t i = 1; i < r.hook_rms.size(); ++i) {
+    sum += r.hook_rms[i] * r.hook_rms[i];
+    *worst = std::max(*worst, r.hook_rms[i]);
   }
+  return std::sqrt(sum / static_cast<double>(r.hook_rms.size() - 1));
+}
+
+void expect_recovery(int segment, double deg, const Vec3& axis) {
+  const Quat slip = quat_from_rotvec(deg_to_rad(deg) * axis.normalized());
+  for (std::uint64_t seed : {1u, 2u}) {
+    const SlipRun r = run(seed, 2, segment, slip, 30.0);
+    ASSERT_GT(r.t_calibrated, 0);
+    ASSERT_EQ(r.slips, 1) << "seed " << seed;
+    EXPECT_LT(r.detected - (r.t_calibrated + 30.0), 3.0) << "seed " << seed;
+    EXPECT_LT(r.min_confidence, 0.5) << "seed " << seed;
+    ASSERT_GE(r.hook_rms.size(), 6u);
+    double worst = 0;
+    const double rms = after_first_bin(r, &worst);
+    EXPECT_LT(rms, 0.015) << "seed " << seed;
+    EXPECT_LT(worst, 0.025) << "seed " << seed;
+    // Without the watch the slipped mounting stays: the hook tip is off by decimetres.
+    ArmTrackerParams off;
+    off.slip.enabled = false;
+    const SlipRun w = run(seed, 2, segment, slip, 30.0, off);
+    double ignored = 0;
+    EXPECT_EQ(w.slips, 0);
+    EXPECT_GT(after_first_bin(w, &ignored), 5 * rms) << "seed " << seed;
+  }
+}
+
+TEST(StrapSlip, ForearmSensorSlipIsDetectedAndTheHookTipRecovers) {
+  // 35° about an axis mostly along the forearm (a strap turning round it), as the free-motion test.
+  expect_recovery(TwoSegmentEkf::kForearm, 35.0, Vec3(0.3, -0.4, 1.0));
+}
+
+TEST(StrapSlip, UpperArmSensorSlipIsDetectedAndTheHookTipRecovers) {
+  expect_recovery(TwoSegmentEkf::kUpperArm, 30.0, Vec3(0.5, 0.3, 1.0));
+}
+
+TEST(StrapSlip, CleanSessionsRaiseNoAlarm) {
+  for (std::uint64_t seed = 101; seed <= 104; ++seed) {
+    const SlipRun r = run(seed, 4, 0, Quat::Identity(), -1);
+    EXPECT_EQ(r.slips, 0) << "seed " << seed;
+    EXPECT_DOUBLE_EQ(r.min_confidence, 1.0) << "seed " << seed;
+    // The margin: the statistic stays well under its limit.
+    EXPECT_LT(r.peak_ratio, 0.6) << "seed " << seed;
+  }
+}
+
+TEST(StrapSlipMonitor, AJumpOfTheInnovationsIsASlipWithItsOnsetNoiseIsNot) {
+  constexpr double kRate = 100.0;
+  StrapSlipMonitor m(StrapSlipParams{}, kRate);
+  std::mt19937_64 rng(7);
+  std::chi_squared_distribution<double> chi2(3.0);
+  TwoSegmentEkf::Innovation nis;
+  const long jump = 60 * 100;
+  int slipped = -1;
+  long at = -1;
+  for (long k = 0; k < 90 * 100 && slipped < 0; ++k) {
+    nis.acc = {chi2(rng), chi2(rng)};
+    if (k >= jump) nis.acc[1] += 60.0;  // the forearm's accelerometer no longer fits
+    slipped = m.update(nis, true);
+    at = k;
+  }
+  ASSERT_EQ(slipped, TwoSegmentEkf::kForearm);
+  EXPECT_EQ(m.slips(), 1);
+  EXPECT_LT(static_cast<double>(at - jump) / kRate, 1.5);
+  EXPECT_NEAR(static_cast<double>(m.onset()), static_cast<double>(jump), 5.0);
+  EXPECT_DOUBLE_EQ(m.settled(), 0.0);
+  // χ² noise alone, 10 minutes (and twice its level on both: a harder but consistent motion).
+  StrapSlipMonitor quiet(StrapSlipParams{}, kRate);
+  for (long k = 0; k < 600 * 100; ++k) {
+    const double f = k > 300 * 100 ? 2.0 : 1.0;
+    nis.acc = {f * chi2(rng), f * chi2(rng)};
+    ASSERT_LT(quiet.update(nis, true), 0) << "at " << k;
+  }
+  EXPECT_EQ(quiet.slips(), 0);
 }
 
 }  // namespace

@@ -111,7 +111,7 @@ struct ArmTracker::Impl {
     calibration.t_end = pose.t;
     calibration.confidence = 1.0;
     slip.reset();
-    watch_slip = true;
+    watch_slip = params.slip.enabled;
     watch_fed = fed;
   }
 
@@ -151,7 +151,6 @@ struct ArmTracker::Impl {
     std::size_t i = snapshots.size();
     while (i > 0 && snapshots[i - 1].fed > reopen_at) --i;
     const Snapshot& back = snapshots[i > 0 ? i - 1 : 0];
-    const long now = stepped;
     ekf = back.ekf;
     rest = back.rest;
     delayed = back.delayed;
@@ -161,7 +160,6 @@ struct ArmTracker::Impl {
     watch_slip = false;
     const std::size_t first = static_cast<std::size_t>(back.stepped - history_begin);
     for (std::size_t k = first; k < history.size(); ++k) step(history[k]);
-    (void)now;
     watch_slip = true;
     reopen_at = -1;
     snapshots.clear();
@@ -173,12 +171,13 @@ struct ArmTracker::Impl {
     return std::sqrt(0.5 * ekf.covariance().block<2, 2>(m, m).trace());
   }
 
-  /// 1 once calibrated; after a slip, how far the re-opened mounting's σ is back to its value
-  /// before the slip (0 at the slip).
+  /// 1 once calibrated; after a slip 0, back to 1 as the re-opened mounting's σ returns to its
+  /// value before the slip and the watch has settled again (StrapSlipMonitor::settled()).
   double scripted_confidence() const {
     if (slipped < 0) return 1.0;
     const double now = mounting_sigma(slipped), open = params.slip.reopen_sigma;
-    return std::clamp((open - now) / std::max(open - slip_sigma_before, 1e-9), 0.0, 1.0);
+    return std::min(slip.settled(), std::clamp((open - now) / std::max(open - slip_sigma_before, 1e-9),
+                                                0.0, 1.0));
   }
 
   /// The free-motion start of an anatomical elbow: the two-segment filter starts from the
