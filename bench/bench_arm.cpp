@@ -665,7 +665,7 @@ int accuracy(int argc, char** argv) {
 
 void BM_ArmTrackerUpdate(benchmark::State& state) {
   const SessionData d = generate(1, 1, true);
-  arm::ArmTracker tracker(d.config);
+  arm::ArmTracker tracker(d.config, g_params);
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(tracker.update(d.ua[k], d.fa[k], d.cable[k]));
@@ -760,7 +760,7 @@ void BM_ArmTrackerPath(benchmark::State& state) {
   if (!feeds[static_cast<std::size_t>(path)])
     feeds[static_cast<std::size_t>(path)] = std::make_unique<PathFeed>(make_feed(path));
   const PathFeed& f = *feeds[static_cast<std::size_t>(path)];
-  arm::ArmTracker tracker(f.config);
+  arm::ArmTracker tracker(f.config, g_params);
   const double overhead = thread_cpu_overhead_s();
   std::size_t k = 0;
   double max_s = 0;
@@ -845,6 +845,9 @@ BENCHMARK(BM_ForearmTrackerUpdate);
 }  // namespace
 
 int main(int argc, char** argv) {
+  // `--set` applies to the throughput run too (e.g. `--set slip_enabled=0` for its cost).
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], "--set") == 0) set_param(argv[i + 1]);
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--benchmark", 11) == 0) {
       benchmark::Initialize(&argc, argv);

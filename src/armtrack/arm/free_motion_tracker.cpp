@@ -129,16 +129,13 @@ void FreeMotionTracker::watch_for_slip(const Record& r) {
   const Vec3& j2 = cal_.axes.j2;
   const double n1 = r.w1.cross(j1).norm(), n2 = r.w2.cross(j2).norm();
   const double v = r.up1.dot(j1) - r.up2.dot(j2);
-  const double a = 1.0 / (p_.slip_window_s * config_.rate_hz);
-  slip_e2_ += a * ((n1 - n2) * (n1 - n2) - slip_e2_);
-  slip_s2_ += a * (0.25 * (n1 + n2) * (n1 + n2) - slip_s2_);
-  slip_v2_ += a * (v * v - slip_v2_);
-  const double ratio = std::sqrt(slip_e2_ / std::max(slip_s2_, 1e-12));
+  const double ratio = std::sqrt(slip_e2_.add((n1 - n2) * (n1 - n2)) /
+                                 std::max(slip_s2_.add(0.25 * (n1 + n2) * (n1 + n2)), 1e-12));
+  slip_v2_.add(v * v);
   const bool off = ratio > std::max(p_.slip_ratio_factor * ratio_cal_, p_.slip_ratio_min) ||
-                   std::sqrt(slip_v2_) > std::max(p_.slip_ratio_factor * vertical_cal_,
+                   std::sqrt(slip_v2_.value()) > std::max(p_.slip_ratio_factor * vertical_cal_,
                                                   p_.slip_vertical);
-  slip_count_ = off ? slip_count_ + 1 : 0;
-  if (static_cast<double>(slip_count_) >= p_.slip_hold_s * config_.rate_hz) {
+  if (slip_held_.update(off)) {
     ++slips_;
     restart_calibration();
   }
@@ -160,7 +157,7 @@ void FreeMotionTracker::restart_calibration() {
   stride_count_ = since_estimate_ = informative_ = 0;
   confidence_ = 0;
   last_rate_ = 0;
-  slip_count_ = 0;
+  slip_held_.reset();
 }
 
 void FreeMotionTracker::estimate() {
@@ -226,8 +223,9 @@ void FreeMotionTracker::estimate() {
   cal_.done = true;
   ++calibrations_;
   ratio_cal_ = axes_.residual_rms / std::max(axes_.signal_rms, 1e-9);
-  slip_e2_ = axes_.residual_rms * axes_.residual_rms;
-  slip_s2_ = axes_.signal_rms * axes_.signal_rms;
+  const double window = p_.slip_window_s * config_.rate_hz;
+  slip_e2_ = ExpMean(window, axes_.residual_rms * axes_.residual_rms);
+  slip_s2_ = ExpMean(window, axes_.signal_rms * axes_.signal_rms);
   // The vertical mismatch of the fitted axes over the samples they were fitted to.
   double v2 = 0;
   long nv = 0;
@@ -237,8 +235,8 @@ void FreeMotionTracker::estimate() {
     ++nv;
   }
   vertical_cal_ = nv > 0 ? std::sqrt(v2 / static_cast<double>(nv)) : 0.0;
-  slip_v2_ = vertical_cal_ * vertical_cal_;
-  slip_count_ = 0;
+  slip_v2_ = ExpMean(window, vertical_cal_ * vertical_cal_);
+  slip_held_ = HeldExceedance(p_.slip_hold_s * config_.rate_hz);
   cal_.confidence = confidence_;
   cal_.t = static_cast<double>(samples_) / config_.rate_hz;
   buffer_.clear();

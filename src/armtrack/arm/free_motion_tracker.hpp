@@ -15,6 +15,7 @@
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/hinge_angle_filter.hpp"
 #include "armtrack/arm/joint_axis_estimation.hpp"
+#include "armtrack/arm/strap_slip_monitor.hpp"
 #include "armtrack/core/rotation.hpp"
 
 namespace armtrack::fusion {
@@ -127,8 +128,9 @@ class FreeMotionTracker {
   int calibrations_ = 0, slips_ = 0;
   // Slip watch (while tracking): windowed means of Seel's residual², the non-hinge motion² and
   // (up1·j1 − up2·j2)², the residual ratio at calibration, and informative samples above limit.
-  double slip_e2_ = 0, slip_s2_ = 0, slip_v2_ = 0, ratio_cal_ = 0, vertical_cal_ = 0;
-  long slip_count_ = 0;
+  ExpMean slip_e2_, slip_s2_, slip_v2_;
+  double ratio_cal_ = 0, vertical_cal_ = 0;
+  HeldExceedance slip_held_;
 };
 
 }  // namespace armtrack::arm
