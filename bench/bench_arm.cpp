@@ -62,6 +62,7 @@ bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (
 double g_slip_deg = 0;          // --slip DEG: a strap slip 30 s into the first exercise block
 int g_slip_segment = 1;         // --slip-upper-arm: of the upper arm's sensor (else the forearm's)
 int g_slips = 0;                // strap slips the tracker detected, all sessions
+std::vector<double> g_slip_delay;  // --slip: seconds from the slip to its detection, per session
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -256,6 +257,22 @@ std::vector<BlockScore> score(const SessionData& d, bool verbose, bool trace = f
     biases[k] = {tracker.gyro_bias_upper_arm(), tracker.gyro_bias_forearm()};
   }
   g_slips += tracker.slips();
+  if (g_slip_deg != 0) {
+    // Detected where the confidence first dips after the slip (30 s into the first block).
+    double t_slip = 0;
+    for (const sim::ArmBlock& b : d.session->blocks()) {
+      if (b.exercise) {
+        t_slip = b.t0 + 30.0;
+        break;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (d.ua[k].t >= t_slip && poses[k].calibration_confidence < 1.0) {
+        g_slip_delay.push_back(d.ua[k].t - t_slip);
+        break;
+      }
+    }
+  }
   if (verbose && tracker.slips() > 0)
     std::printf("  strap slips detected: %d (peak window/limit %.2f)\n", tracker.slips(),
                 tracker.slip_monitor().peak_ratio());
@@ -615,6 +632,15 @@ int accuracy(int argc, char** argv) {
               worst.single_zupt);
   std::printf("| strap slips detected (scripted path) | %d in %d sessions | | %s |\n", g_slips, seeds,
               g_slip_deg != 0 ? "1 per session" : "0");
+  if (!g_slip_delay.empty()) {
+    double sum = 0, worst_delay = 0;
+    for (double x : g_slip_delay) {
+      sum += x;
+      worst_delay = std::max(worst_delay, x);
+    }
+    std::printf("| slip detected after | %.2f s | %.2f s | |\n",
+                sum / static_cast<double>(g_slip_delay.size()), worst_delay);
+  }
   std::printf("\nHook tip and orientation by position of the block in the session (drift):\n");
   for (int b = 0; b < blocks; ++b) {
     double h = 0, o = 0, c = 0, hd[2] = {0, 0}, in[2] = {0, 0};
