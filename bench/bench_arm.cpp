@@ -630,8 +630,8 @@ int accuracy(int argc, char** argv) {
               mean.single_plain, worst.single_plain);
   std::printf("| hook tip, one IMU, ZUPT strapdown | %.3g m | %.3g m | — |\n", mean.single_zupt,
               worst.single_zupt);
-  std::printf("| strap slips detected (scripted path) | %d in %d sessions | | %s |\n", g_slips, seeds,
-              g_slip_deg != 0 ? "1 per session" : "0");
+  std::printf("| strap slips detected (scripted path) | %d in %d sessions | | %s |\n", g_slips,
+              seeds, g_slip_deg != 0 ? "1 per session" : "0");
   if (!g_slip_delay.empty()) {
     double sum = 0, worst_delay = 0;
     for (double x : g_slip_delay) {

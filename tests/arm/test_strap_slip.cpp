@@ -18,13 +18,13 @@ namespace {
 using units::deg_to_rad;
 
 struct SlipRun {
-  double t_calibrated = -1;           ///< end of the start protocol, s
-  double detected = -1;               ///< first sample after the slip with slips() > 0, s
-  int slips = 0;                      ///< at the end of the session
-  std::vector<double> hook_rms;       ///< hook-tip RMS per 10 s after the slip (or calibration), m
-  double before_slip_rms = 0;         ///< hook-tip RMS from calibration to the slip, m
-  double min_confidence = 1;          ///< lowest calibration_confidence after the slip
-  double peak_ratio = 0;              ///< the watch's highest window / limit
+  double t_calibrated = -1;      ///< end of the start protocol, s
+  double detected = -1;          ///< first sample after the slip with slips() > 0, s
+  int slips = 0;                 ///< at the end of the session
+  std::vector<double> hook_rms;  ///< hook-tip RMS per 10 s after the slip (or calibration), m
+  double before_slip_rms = 0;    ///< hook-tip RMS from calibration to the slip, m
+  double min_confidence = 1;     ///< lowest calibration_confidence after the slip
+  double peak_ratio = 0;         ///< the watch's highest window / limit
 };
 
 /// A `rehab-session` with the thesis' error model; from t_slip (seconds after calibration; < 0:

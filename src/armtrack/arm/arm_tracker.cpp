@@ -121,8 +121,8 @@ struct ArmTracker::Impl {
     const auto period = std::lround(params.slip.snapshot_s * config.rate_hz);
     if (snapshots.empty() || stepped - snapshots.back().stepped >= period) {
       snapshots.push_back(Snapshot{ekf, rest, delayed, fed_gyr, fed, stepped});
-      const auto keep = static_cast<std::size_t>(
-          std::ceil(params.slip.lookback_s / params.slip.snapshot_s)) + 1;
+      const auto keep =
+          static_cast<std::size_t>(std::ceil(params.slip.lookback_s / params.slip.snapshot_s)) + 1;
       while (snapshots.size() > keep) snapshots.pop_front();
     }
     if (history.empty()) history_begin = stepped;
@@ -151,6 +151,7 @@ struct ArmTracker::Impl {
     std::size_t i = snapshots.size();
     while (i > 0 && snapshots[i - 1].fed > reopen_at) --i;
     const Snapshot& back = snapshots[i > 0 ? i - 1 : 0];
+    reopen_at = std::max(reopen_at, back.fed);  // an onset older than the look-back: its start
     ekf = back.ekf;
     rest = back.rest;
     delayed = back.delayed;
@@ -176,8 +177,8 @@ struct ArmTracker::Impl {
   double scripted_confidence() const {
     if (slipped < 0) return 1.0;
     const double now = mounting_sigma(slipped), open = params.slip.reopen_sigma;
-    return std::min(slip.settled(), std::clamp((open - now) / std::max(open - slip_sigma_before, 1e-9),
-                                                0.0, 1.0));
+    return std::min(slip.settled(),
+                    std::clamp((open - now) / std::max(open - slip_sigma_before, 1e-9), 0.0, 1.0));
   }
 
   /// The free-motion start of an anatomical elbow: the two-segment filter starts from the
@@ -338,13 +339,13 @@ struct ArmTracker::Impl {
   std::unique_ptr<FreeMotionTracker> free;  // the free-motion start of a hinge, else nullptr
   std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
   int free_calibrations = 0;                // free->calibrations() already copied
-  StrapSlipMonitor slip;                     // the scripted start's strap-slip watch
-  bool watch_slip = false;                   // tracking after the scripted start
-  int slipped = -1;                          // segment of the latest slip, −1: none
-  double slip_sigma_before = 0;              // its mounting σ before the slip, rad
-  long fed = 0, stepped = 0;  // filter updates and samples stepped so far
-  long watch_fed = 0;         // `fed` when the watch started
-  long reopen_at = -1;        // replaying a slip: re-open the mounting before this update
+  StrapSlipMonitor slip;                    // the scripted start's strap-slip watch
+  bool watch_slip = false;                  // tracking after the scripted start
+  int slipped = -1;                         // segment of the latest slip, −1: none
+  double slip_sigma_before = 0;             // its mounting σ before the slip, rad
+  long fed = 0, stepped = 0;                // filter updates and samples stepped so far
+  long watch_fed = 0;                       // `fed` when the watch started
+  long reopen_at = -1;  // replaying a slip: re-open the mounting before this update
   struct Snapshot {
     TwoSegmentEkf ekf;
     std::array<RestDetector, 2> rest;

@@ -133,8 +133,8 @@ void FreeMotionTracker::watch_for_slip(const Record& r) {
                                  std::max(slip_s2_.add(0.25 * (n1 + n2) * (n1 + n2)), 1e-12));
   slip_v2_.add(v * v);
   const bool off = ratio > std::max(p_.slip_ratio_factor * ratio_cal_, p_.slip_ratio_min) ||
-                   std::sqrt(slip_v2_.value()) > std::max(p_.slip_ratio_factor * vertical_cal_,
-                                                  p_.slip_vertical);
+                   std::sqrt(slip_v2_.value()) >
+                       std::max(p_.slip_ratio_factor * vertical_cal_, p_.slip_vertical);
   if (slip_held_.update(off)) {
     ++slips_;
     restart_calibration();

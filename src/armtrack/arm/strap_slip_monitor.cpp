@@ -41,8 +41,7 @@ int StrapSlipMonitor::update(const TwoSegmentEkf::Innovation& nis, bool informat
   const long index = samples_++;
   if (!p_.enabled) return -1;
   for (std::size_t s = 0; s < 2; ++s) {
-    const bool over =
-        fast_[s].add(nis.acc[s]) > std::max(p_.factor * level_[s].value(), p_.floor);
+    const bool over = fast_[s].add(nis.acc[s]) > std::max(p_.factor * level_[s].value(), p_.floor);
     if (over && !fast_over_[s]) crossing_[s][crossings_[s]++ % kCrossings] = index;
     fast_over_[s] = over;
   }
