@@ -433,6 +433,7 @@ FreeMotionScore score_free_motion(const SessionData& d) {
   const std::size_t n = d.ua.size();
   std::vector<arm::ArmPose> poses(n);
   for (std::size_t k = 0; k < n; ++k) poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
+  g_slips += tracker.slips();
   if (!tracker.calibration().done) {
     out.t_calib = kNaN;
     return out;
@@ -546,6 +547,7 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
   std::printf("| calibrated mounting error | upper arm %.2f° | forearm %.2f° (about its long axis: "
               "the nominal's) |\n",
               mount[0] / ns, mount[1] / ns);
+  std::printf("| strap slips detected | %d in %d sessions |\n", g_slips, seeds);
   return 0;
 }
 

@@ -194,6 +194,9 @@ struct ArmTracker::Impl {
     delayed.clear();
     for (const TwoImuSample& x : elbow_free->replay()) step(x);
     calibration.t_end = pose.t;
+    slip.reset();
+    watch_slip = params.slip.enabled;
+    watch_fed = fed;
   }
 
   /// The free-motion start: no protocol, tracking once the hinge is known (free_motion_tracker).
