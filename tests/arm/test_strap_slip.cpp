@@ -164,6 +164,12 @@ TEST(StrapSlipMonitor, AJumpOfTheInnovationsIsASlipWithItsOnsetNoiseIsNot) {
     ASSERT_LT(quiet.update(nis, true), 0) << "at " << k;
   }
   EXPECT_EQ(quiet.slips(), 0);
+  // A knock: 0.1 s of huge innovations on one sensor, every 10 s.
+  for (long k = 0; k < 120 * 100; ++k) {
+    nis.acc = {chi2(rng), chi2(rng)};
+    if (k % 1000 < 10) nis.acc[0] = 5000.0;
+    ASSERT_LT(quiet.update(nis, true), 0) << "knock at " << k;
+  }
 }
 
 }  // namespace

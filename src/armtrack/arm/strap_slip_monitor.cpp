@@ -41,7 +41,8 @@ int StrapSlipMonitor::update(const TwoSegmentEkf::Innovation& nis, bool informat
   const long index = samples_++;
   if (!p_.enabled) return -1;
   for (std::size_t s = 0; s < 2; ++s) {
-    const bool over = fast_[s].add(nis.acc[s]) > std::max(p_.factor * level_[s].value(), p_.floor);
+    const bool over = fast_[s].add(std::min(nis.acc[s], p_.nis_clip)) >
+                      std::max(p_.factor * level_[s].value(), p_.floor);
     if (over && !fast_over_[s]) crossing_[s][crossings_[s]++ % kCrossings] = index;
     fast_over_[s] = over;
   }
@@ -49,7 +50,7 @@ int StrapSlipMonitor::update(const TwoSegmentEkf::Innovation& nis, bool informat
   int slipped = -1;
   double worst = 0.0;
   for (std::size_t s = 0; s < 2; ++s) {
-    const double w = window_[s].add(nis.acc[s]);
+    const double w = window_[s].add(std::min(nis.acc[s], p_.nis_clip));
     const double limit = std::max(p_.factor * level_[s].value(), p_.floor);
     const bool over = w > limit;
     if (settle_ == 0) peak_ = std::max(peak_, w / limit);
