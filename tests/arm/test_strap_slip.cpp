@@ -29,8 +29,10 @@ struct SlipRun {
 
 /// A `rehab-session` with the thesis' error model; from t_slip (seconds after calibration; < 0:
 /// never) the samples of sensor `segment` are those of a sensor turned by `slip` on its segment.
+/// knock_every_s > 0: instead, every so often while tracking, a knock on that sensor (50 ms of
+/// 40 m/s² across it).
 SlipRun run(std::uint64_t seed, int blocks, int segment, const Quat& slip, double t_slip,
-            const ArmTrackerParams& params = {}) {
+            const ArmTrackerParams& params = {}, double knock_every_s = 0) {
   sim::ScenarioOptions o;
   o.seed = seed;
   sim::ArmSessionParams p;
@@ -55,6 +57,9 @@ SlipRun run(std::uint64_t seed, int blocks, int segment, const Quat& slip, doubl
       x[segment].gyr = slip * x[segment].gyr;  // v_new_sensor = slip · v_old_sensor
       x[segment].acc = slip * x[segment].acc;
     }
+    if (knock_every_s > 0 && out.t_calibrated >= 0 &&
+        std::fmod(t - out.t_calibrated, knock_every_s) > knock_every_s - 0.05)
+      x[segment].acc.x() += 40.0;
     const ArmPose& pose = tracker.update(x[0], x[1], r.cable_mm);
     if (pose.calibration != CalibrationState::kTracking) continue;
     if (out.t_calibrated < 0) {
@@ -133,6 +138,15 @@ TEST(StrapSlip, CleanSessionsRaiseNoAlarm) {
     EXPECT_DOUBLE_EQ(r.min_confidence, 1.0) << "seed " << seed;
     // The margin: the statistic stays well under its limit.
     EXPECT_LT(r.peak_ratio, 0.6) << "seed " << seed;
+  }
+}
+
+TEST(StrapSlip, KnocksOnASensorAreNotASlip) {
+  for (int segment : {TwoSegmentEkf::kUpperArm, TwoSegmentEkf::kForearm}) {
+    const SlipRun r = run(1, 2, segment, Quat::Identity(), -1, {}, 7.0);
+    EXPECT_EQ(r.slips, 0) << "segment " << segment;
+    double worst = 0;
+    EXPECT_LT(after_first_bin(r, &worst), 0.015) << "segment " << segment;
   }
 }
 
