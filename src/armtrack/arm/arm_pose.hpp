@@ -55,7 +55,8 @@ struct ArmPose {
   CalibrationState calibration = CalibrationState::kHoldStill;
   double calibration_progress = 0.0;  ///< 0..1 within the current calibration step
   /// 0..1: how sure the start path is of the mountings and the relative heading (1 once the
-  /// scripted protocol is done; free motion: see docs/arm.md).
+  /// scripted protocol is done, 0 at a detected strap slip and back to 1 over the 10 s after it;
+  /// free motion: see docs/arm.md).
   double calibration_confidence = 0.0;
   JointAngles joints{};               ///< joint angles of this pose
   bool at_rest = false;               ///< both segments still (gyro bias is being re-estimated)
