@@ -31,6 +31,8 @@ class BoardTracker {
                         double cable_mm = kNaN);
   const ArmPose& pose() const;
   const CalibrationResult& calibration() const;
+  /// Strap slips detected so far (ArmTracker::slips(); 0 in table-top mode).
+  int slips() const { return two_ ? two_->slips() : 0; }
   void reset();
   /// What the mode's start protocol needs, for a "start protocol not found" message.
   std::string start_protocol_help() const;

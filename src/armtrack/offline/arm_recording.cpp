@@ -120,6 +120,10 @@ ArmRecordingResult track_arm_recording(const ArmRecordingRun& run,
   if (!tracker.calibration().done) {
     throw InputError(input + ": " + tracker.start_protocol_help());
   }
+  if (tracker.slips() > 0)
+    message("strap slips detected: " + std::to_string(tracker.slips()) +
+            " (each slipped sensor's mounting re-estimated from the motion after it, without a "
+            "restart)");
   w.commit();
   return {true, n, tracker.calibration().t_end};
 }
