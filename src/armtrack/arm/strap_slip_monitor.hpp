@@ -60,10 +60,10 @@ struct StrapSlipParams {
   /// informative motion in a row.
   double factor = 4.0;
   double floor = 6.0;
+  double hold_s = 1.0;
   /// Each sample's NIS is clipped at this before it is averaged: a knock on the sensor (a few
   /// samples of huge innovations) does not fill the window, a slip (every sample off) does.
   double nis_clip = 50.0;
-  double hold_s = 1.0;
   /// σ the slipped sensor's mounting (and orientation, with it) is re-opened with, rad.
   double reopen_sigma = 0.35;
   /// On a slip the filter goes back to before the onset (snapshots every snapshot_s, kept over
