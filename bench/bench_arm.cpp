@@ -12,6 +12,8 @@
 //   bench_arm --scenario rehab-walking [--torso] [--seeds N] ...   (moving trunk: hook tip, elbow,
 //                                              orientation per block relative to the trunk, and
 //                                              in the world-levelled shoulder frame)
+//   bench_arm --slip DEG [--slip-upper-arm]   (the forearm's, or upper arm's, sensor turns by
+//                                              DEG on its segment 30 s into the first block)
 //   bench_arm --benchmark_filter=.        (Google Benchmark throughput run)
 //
 // Each seed is one session of `rehab-session` (start protocol + B exercise blocks of 60 s) through
@@ -91,6 +93,10 @@ sim::ForeignCableParams foreign_params(std::uint64_t seed) {
 bool g_walking = false;         // --scenario rehab-walking: the trunk moves (walks, leans, turns)
 bool g_torso = false;           // --torso: with a torso IMU (rehab-walking-torso)
 bool g_trace_trunk = false;     // --trace with --scenario rehab-walking: the trunk estimate every 5 s
+double g_slip_deg = 0;          // --slip DEG: a strap slip 30 s into the first exercise block
+int g_slip_segment = 1;         // --slip-upper-arm: of the upper arm's sensor (else the forearm's)
+int g_slips = 0;                // strap slips the tracker detected, all sessions
+std::vector<double> g_slip_delay;  // --slip: seconds from the slip to its detection, per session
 
 SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   sim::ScenarioOptions o;
@@ -185,6 +191,24 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     for (std::size_t k = 0; k < n; ++k) {
       const double t = d.session->sample_time(k);
       d.cable[k] = cable.reading_mm(t, d.session->truth(t).cable_mm);
+    }
+  }
+  if (g_slip_deg != 0) {
+    // From t_slip the sensor sits turned on its segment: its samples rotated (v_new = q·v_old).
+    const Vec3 axis = g_slip_segment == 1 ? Vec3(0.3, -0.4, 1.0) : Vec3(0.5, 0.3, 1.0);
+    const Quat q = quat_from_rotvec(units::deg_to_rad(g_slip_deg) * axis.normalized());
+    double t_slip = 0;
+    for (const sim::ArmBlock& b : d.session->blocks()) {
+      if (b.exercise) {
+        t_slip = b.t0 + 30.0;
+        break;
+      }
+    }
+    std::vector<ImuSample>& v = g_slip_segment == 1 ? d.fa : d.ua;
+    for (ImuSample& x : v) {
+      if (x.t < t_slip) continue;
+      x.gyr = q * x.gyr;
+      x.acc = q * x.acc;
     }
   }
   return d;
@@ -369,6 +393,10 @@ bool set_param(const std::string& kv) {
   if (eq == std::string::npos) return false;
   const std::string k = kv.substr(0, eq);
   const double v = std::atof(kv.c_str() + eq + 1);
+  if (k == "slip_enabled") {  // the scripted start's strap-slip watch on (1) or off (0)
+    g_params.slip.enabled = v != 0;
+    return true;
+  }
   using P = arm::ArmTrackerParams;
   using E = arm::TwoSegmentEkfParams;
   struct F {
@@ -473,6 +501,29 @@ std::vector<BlockScore> score(const SessionData& d, bool verbose, bool trace = f
     poses[k] = tracker.update(d.ua[k], d.fa[k], d.cable[k]);
     biases[k] = {tracker.gyro_bias_upper_arm(), tracker.gyro_bias_forearm()};
   }
+  g_slips += tracker.slips();
+  if (g_slip_deg != 0) {
+    // Detected where the confidence first dips after the slip (30 s into the first block).
+    double t_slip = 0;
+    for (const sim::ArmBlock& b : d.session->blocks()) {
+      if (b.exercise) {
+        t_slip = b.t0 + 30.0;
+        break;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (d.ua[k].t >= t_slip && poses[k].calibration_confidence < 1.0) {
+        g_slip_delay.push_back(d.ua[k].t - t_slip);
+        break;
+      }
+    }
+  }
+  if (verbose && tracker.slips() > 0)
+    std::printf("  strap slips detected: %d (peak window/limit %.2f)\n", tracker.slips(),
+                tracker.slip_monitor().peak_ratio());
+  if (verbose && tracker.slips() == 0)
+    std::printf("  no strap slip detected (peak window/limit %.2f)\n",
+                tracker.slip_monitor().peak_ratio());
   if (!tracker.calibration().done) {
     std::fprintf(stderr, "calibration did not complete\n");
     return {};
@@ -643,6 +694,7 @@ FreeMotionScore score_free_motion(const SessionData& d) {
                 r.fits, r.t, r.motion_s, r.length_ratio, r.plausible ? "ok " : "off", r.axis_sigma,
                 r.heading_sigma, r.long_sigma);
   }
+  g_slips += tracker.slips();
   if (!tracker.calibration().done) {
     out.t_calib = kNaN;
     return out;
@@ -764,6 +816,7 @@ int free_motion_accuracy(int seeds, std::uint64_t first, int blocks, bool errors
   std::printf("| calibrated mounting error | upper arm %.2f° | forearm %.2f° (about its long axis: "
               "the nominal's) |\n",
               mount[0] / ns, mount[1] / ns);
+  std::printf("| strap slips detected | %d in %d sessions |\n", g_slips, seeds);
   return 0;
 }
 
@@ -900,6 +953,10 @@ int accuracy(int argc, char** argv) {
       trace = true;
     else if (a == "--split")
       g_split = true;
+    else if (a == "--slip" && i + 1 < argc)
+      g_slip_deg = std::atof(argv[++i]);
+    else if (a == "--slip-upper-arm")
+      g_slip_segment = 0;
     else if (a == "--free-motion")
       g_free_motion = true;
     else if (a == "--trace-calibration")
@@ -931,7 +988,7 @@ int accuracy(int argc, char** argv) {
                    "[--verbose] [--trace] [--set param=value] [--free-motion [--trace-calibration]] "
                    "[--cable-model cs109av|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
                    "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value]] "
-                   "[--scenario rehab-walking [--torso]]\n");
+                   "[--scenario rehab-walking [--torso]] [--slip DEG [--slip-upper-arm]]\n");
       return 2;
     }
   }
@@ -985,6 +1042,17 @@ int accuracy(int argc, char** argv) {
               mean.single_plain, worst.single_plain);
   std::printf("| hook tip, one IMU, ZUPT strapdown | %.3g m | %.3g m | — |\n", mean.single_zupt,
               worst.single_zupt);
+  std::printf("| strap slips detected (scripted path) | %d in %d sessions | | %s |\n", g_slips,
+              seeds, g_slip_deg != 0 ? "1 per session" : "0");
+  if (!g_slip_delay.empty()) {
+    double sum = 0, worst_delay = 0;
+    for (double x : g_slip_delay) {
+      sum += x;
+      worst_delay = std::max(worst_delay, x);
+    }
+    std::printf("| slip detected after | %.2f s | %.2f s | |\n",
+                sum / static_cast<double>(g_slip_delay.size()), worst_delay);
+  }
   std::printf("\nHook tip and orientation by position of the block in the session (drift):\n");
   for (int b = 0; b < blocks; ++b) {
     double h = 0, o = 0, c = 0, hd[2] = {0, 0}, in[2] = {0, 0};
@@ -1048,7 +1116,7 @@ BENCHMARK(BM_HookOpeningUpdate)->Arg(0)->Arg(1);
 
 void BM_ArmTrackerUpdate(benchmark::State& state) {
   const SessionData d = generate(1, 1, true);
-  arm::ArmTracker tracker(d.config);
+  arm::ArmTracker tracker(d.config, g_params);
   std::size_t k = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(tracker.update(d.ua[k], d.fa[k], d.cable[k]));
@@ -1144,7 +1212,7 @@ void BM_ArmTrackerPath(benchmark::State& state) {
   if (!feeds[static_cast<std::size_t>(path)])
     feeds[static_cast<std::size_t>(path)] = std::make_unique<PathFeed>(make_feed(path));
   const PathFeed& f = *feeds[static_cast<std::size_t>(path)];
-  arm::ArmTracker tracker(f.config);
+  arm::ArmTracker tracker(f.config, g_params);
   const double overhead = thread_cpu_overhead_s();
   std::size_t k = 0;
   double max_s = 0;
@@ -1229,6 +1297,9 @@ BENCHMARK(BM_ForearmTrackerUpdate);
 }  // namespace
 
 int main(int argc, char** argv) {
+  // `--set` applies to the throughput run too (e.g. `--set slip_enabled=0` for its cost).
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], "--set") == 0) set_param(argv[i + 1]);
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--benchmark", 11) == 0) {
       benchmark::Initialize(&argc, argv);

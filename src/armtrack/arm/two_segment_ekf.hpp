@@ -99,6 +99,19 @@ class TwoSegmentEkf {
   /// unmodelled shoulder acceleration shows here), and the model's σ² per axis for it.
   const Vec3& common_residual() const { return common_residual_; }
   double common_residual_var() const { return common_residual_var_; }
+  /// Normalised innovations of the latest update, before the outlier gate: per segment, the
+  /// accelerometer's yᵀS⁻¹y (its own 3×3 block of S; χ² with 3 degrees of freedom when the model
+  /// holds), and the hinge constraint's y²/S (χ², 1 degree). What the strap-slip watch reads.
+  struct Innovation {
+    std::array<double, 2> acc{{0.0, 0.0}};
+    double hinge = 0.0;
+  };
+  const Innovation& innovation() const { return innovation_; }
+  /// A strap slip of segment `s`'s sensor by an unknown rotation (σ `sigma` rad about each axis):
+  /// the sensor's orientation and its mounting turn together (the segment does not move), so
+  /// both errors grow by the same rotation, correlated as at the N-pose; the motion after the
+  /// slip re-estimates them.
+  void reopen_mounting(int s, double sigma);
 
  private:
   void propagate(const std::array<Vec3, 2>& rate, bool hold);
@@ -108,7 +121,7 @@ class TwoSegmentEkf {
   void update_rest(const std::array<Vec3, 2>& gyr);
   template <int M>
   void correct(const Eigen::Matrix<double, M, 1>& innovation, const Eigen::Matrix<double, M, kN>& H,
-               const Eigen::Matrix<double, M, M>& R);
+               const Eigen::Matrix<double, M, M>& R, double* nis_per_3 = nullptr);
   void inject(const Eigen::Matrix<double, kN, 1>& dx);
 
   TwoSegmentEkfParams p;
@@ -124,6 +137,7 @@ class TwoSegmentEkf {
   double shoulder_sigma_ = 0.0;
   Vec3 common_residual_ = Vec3::Zero();
   double common_residual_var_ = 0.0;
+  Innovation innovation_;
 };
 
 }  // namespace armtrack::arm
