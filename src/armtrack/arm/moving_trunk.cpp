@@ -21,8 +21,9 @@ constexpr double kHeadingTau = 200.0;
 /// sample of the upper arm's estimate of the shoulder's acceleration (its lever-arm model), m/s².
 constexpr double kHeadingPriorSigma = 0.15;
 constexpr double kArmShoulderAccSigma = 0.2;
-/// An excess of the common residual below this many times the model's own σ² is model error.
-constexpr double kResidualExcess = 1.5;
+/// A common residual (the innovations' product, per axis) below this many times the model's own
+/// σ² of their mean is model error.
+constexpr double kResidualExcess = 0.5;
 /// σ of the torso's estimate of the shoulder's acceleration: tilt error of its filter and the
 /// lever arm (m/s², and relative).
 constexpr double kTorsoAccFloor = 0.1;
@@ -210,7 +211,9 @@ double MovingTrunk::heading_sigma() const {
 
 void MovingTrunk::after_update(const TwoSegmentEkf& ekf) {
   const double k = 1.0 / (kResidualTau * config_.rate_hz);
-  residual_ms_ += k * (ekf.common_residual().squaredNorm() - residual_ms_);
+  // The two innovations' product, not their mean's square: a common acceleration shows in both,
+  // one sensor's own error (a strap slip) in one only and averages out of the product.
+  residual_ms_ += k * (ekf.common_residual_product() - residual_ms_);
   residual_var_ += k * (ekf.common_residual_var() - residual_var_);
 }
 

@@ -182,7 +182,7 @@ void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Ve
                     white +
                     p.alpha_sigma * p.alpha_sigma * (p_[1].squaredNorm() + len_[0] * len_[0]);
   R.block<3, 3>(3, 3).diagonal().setConstant(sf);
-  common_residual_ = 0.5 * (Cu * y.head<3>() + Cf * y.tail<3>());
+  common_product_ = (Cu * y.head<3>()).dot(Cf * y.tail<3>());
   common_residual_var_ = 0.25 * (su + sf);
   if (shoulder_sigma_ > 0) {
     // The unknown part of the shoulder's acceleration, a body-frame vector common to both

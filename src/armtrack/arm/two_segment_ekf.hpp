@@ -95,9 +95,11 @@ class TwoSegmentEkf {
     shoulder_acc_ = acc;
     shoulder_sigma_ = sigma;
   }
-  /// Body-frame mean of the two accelerometers' innovations at the latest update, m/s² (an
-  /// unmodelled shoulder acceleration shows here), and the model's σ² per axis for it.
-  const Vec3& common_residual() const { return common_residual_; }
+  /// The product of the two accelerometers' body-frame innovations at the latest update,
+  /// (m/s²)² summed over the axes: its mean is |e|² for an unmodelled acceleration e common to
+  /// both sensors (the shoulder's) and 0 for an error of one sensor alone (a slipped strap, which
+  /// must stay visible to the slip watch); and the model's σ² per axis of their mean.
+  double common_residual_product() const { return common_product_; }
   double common_residual_var() const { return common_residual_var_; }
   /// Normalised innovations of the latest update, before the outlier gate: per segment, the
   /// accelerometer's yᵀS⁻¹y (its own 3×3 block of S; χ² with 3 degrees of freedom when the model
@@ -135,7 +137,7 @@ class TwoSegmentEkf {
   bool started_ = false;
   Vec3 shoulder_acc_ = Vec3::Zero();
   double shoulder_sigma_ = 0.0;
-  Vec3 common_residual_ = Vec3::Zero();
+  double common_product_ = 0.0;
   double common_residual_var_ = 0.0;
   Innovation innovation_;
 };
