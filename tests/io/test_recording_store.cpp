@@ -122,6 +122,27 @@ TEST(SessionConfig, CraftedConfigRecordsAreErrorsNotBrokenFiles) {
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
     }
   }
+  // Floats and huge numbers in the integer fields (fuzz_config_json: get<int>() of 1e300 was a
+  // float-to-int overflow, undefined behaviour) are one-line errors naming the field.
+  const std::string ok = base("10380", "forearm");
+  for (const std::string field : {"sample_period_us", "gyro_range_dps", "imus"}) {
+    for (const std::string bad : {"1e300", "300.5", "-1e300", "18446744073709551615"}) {
+      std::string text = ok;
+      const auto at = text.find("\"" + field + "\":") + field.size() + 3;
+      text.replace(at, text.find_first_of(",}", at) - at, bad);
+      try {
+        io::SessionConfig::from_json(text, "log");
+        ADD_FAILURE() << field << " " << bad;
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("log: bad config record: " + field),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
+  EXPECT_THROW(io::SessionConfig::from_json(ok.substr(0, ok.size() - 1) + R"(,"max_rows":1e300})",
+                                            "log"),
+               InputError);
   // The CSV writer refuses such a column itself.
   armtrack::testing::TempDir dir;
   EXPECT_THROW(io::CsvWriter(dir / "x.csv", {"t", "a,b.gx"}), InputError);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "armtrack/core/error.hpp"
@@ -56,6 +58,27 @@ std::string printable(const std::string& s) {
   }
   return out.substr(0, 64);
 }
+
+// An integer field of the config record within [lo, hi]. A JSON float is refused, not converted:
+// nlohmann's get<int>() of 1e300 is a float-to-int overflow (undefined behaviour; found by
+// fuzz_config_json).
+std::int64_t integer_field(const nlohmann::json& j, const char* name, std::int64_t lo,
+                           std::int64_t hi, const std::string& source) {
+  const nlohmann::json& v = j.at(name);
+  if (!v.is_number_integer())
+    throw InputError(source + ": bad config record: " + name + " must be an integer");
+  // Non-negative values are stored unsigned (up to UINT64_MAX): compare before narrowing.
+  const bool out =
+      v.is_number_unsigned()
+          ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi) ||
+                static_cast<std::int64_t>(v.get<std::uint64_t>()) < lo
+          : v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi;
+  if (out)
+    throw InputError(source + ": bad config record: " + name + " " + v.dump() + " outside " +
+                     std::to_string(lo) + ".." + std::to_string(hi));
+  return v.is_number_unsigned() ? static_cast<std::int64_t>(v.get<std::uint64_t>())
+                                : v.get<std::int64_t>();
+}
 }  // namespace
 
 SessionConfig SessionConfig::from_json(const std::string& text, const std::string& source) {
@@ -66,17 +89,18 @@ SessionConfig SessionConfig::from_json(const std::string& text, const std::strin
         !protocol::parse_encoding(j.at("mode").get<std::string>(), c.wire.encoding))
       throw InputError(source + ": bad config record: unknown format or mode");
     // Read signed: a negative period must be an error, not wrap to 4294967295 µs.
-    const auto period = j.at("sample_period_us").get<std::int64_t>();
-    if (period < 1 || period > kMaxSamplePeriodUs)
-      throw InputError(source + ": bad config record: sample_period_us " + std::to_string(period) +
-                       " outside 1.." + std::to_string(kMaxSamplePeriodUs));
-    c.device.sample_period_us = static_cast<std::uint32_t>(period);
-    if (!protocol::parse_gyro_range(j.at("gyro_range_dps").get<int>(), c.device.gyro_range))
+    c.device.sample_period_us = static_cast<std::uint32_t>(
+        integer_field(j, "sample_period_us", 1, kMaxSamplePeriodUs, source));
+    if (!protocol::parse_gyro_range(
+            static_cast<int>(integer_field(j, "gyro_range_dps", 0, 100000, source)),
+            c.device.gyro_range))
       throw InputError(source + ": bad config record: gyro range");
-    c.imu_count = j.at("imus").get<int>();
+    c.imu_count = static_cast<int>(integer_field(j, "imus", 1, protocol::kMaxSensors, source));
     c.segments = j.at("segments").get<std::vector<std::string>>();
     c.port = j.value("port", "");
-    c.max_rows = j.value("max_rows", std::uint64_t{0});
+    if (j.contains("max_rows"))
+      c.max_rows = static_cast<std::uint64_t>(
+          integer_field(j, "max_rows", 0, std::numeric_limits<std::int64_t>::max(), source));
     if (c.imu_count < 1 || c.imu_count > protocol::kMaxSensors ||
         static_cast<int>(c.segments.size()) != c.imu_count)
       throw InputError(source + ": bad config record: imus/segments");
