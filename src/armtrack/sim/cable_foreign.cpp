@@ -142,6 +142,13 @@ class PatternBuilder {
   double u(double lo, double hi) { return uniform(rng_, lo, hi); }
   double now() const { return keys_.back().t; }
   void to(double mm, double seconds) { keys_.push_back({now() + seconds, mm}); }
+  /// To a random opening in [lo, hi] mm over a random time in [t_lo, t_hi] s. The two draws are
+  /// sequenced here (time first): as two arguments of to() their order would be the compiler's
+  /// (gcc and clang differ), and so would every pattern.
+  void to_random(double lo, double hi, double t_lo, double t_hi) {
+    const double seconds = u(t_lo, t_hi);
+    to(u(lo, hi), seconds);
+  }
   void hold(double seconds) { to(keys_.back().mm, seconds); }
 
   void event() {
@@ -150,29 +157,29 @@ class PatternBuilder {
         hold(u(0.5, 4.0));
         break;
       case 1:  // a small opening held for seconds
-        to(u(5, 15), u(0.3, 0.8));
+        to_random(5, 15, 0.3, 0.8);
         hold(u(2, 6));
         to(0, u(0.3, 0.6));
         break;
       case 2:  // fast grasp of an object and release
-        to(u(40, 75), u(0.12, 0.25));
+        to_random(40, 75, 0.12, 0.25);
         hold(u(0.2, 0.8));
-        to(u(20, 35), u(0.1, 0.2));
+        to_random(20, 35, 0.1, 0.2);
         hold(u(1, 3));
-        to(u(45, 70), u(0.15, 0.3));
+        to_random(45, 70, 0.15, 0.3);
         to(0, u(0.15, 0.3));
         break;
       case 3:  // partial closes
-        to(u(50, 70), u(0.4, 0.7));
+        to_random(50, 70, 0.4, 0.7);
         hold(u(0.3, 1));
-        to(u(8, 25), u(0.4, 0.7));
+        to_random(8, 25, 0.4, 0.7);
         hold(u(1, 3));
-        to(u(30, 50), u(0.3, 0.6));
+        to_random(30, 50, 0.3, 0.6);
         hold(u(0.3, 1));
         to(0, u(0.3, 0.6));
         break;
       case 4:  // long hold open
-        to(u(20, 60), u(0.4, 0.8));
+        to_random(20, 60, 0.4, 0.8);
         hold(u(5, 20));
         to(0, u(0.3, 0.7));
         break;
@@ -186,7 +193,7 @@ class PatternBuilder {
         break;
       }
       default:  // slow opening and closing
-        to(u(30, 60), u(1.5, 3));
+        to_random(30, 60, 1.5, 3);
         hold(u(0.5, 2));
         to(0, u(1.5, 3));
         break;

@@ -84,7 +84,10 @@ std::vector<HingeChainSample> hinge_chain_session(const HingeChainParams& params
   std::normal_distribution<double> n01(0, 1);
   const auto noise = [&](double density) {
     const double s = density * std::sqrt(params.rate_hz);
-    return Vec3(s * n01(rng), s * n01(rng), s * n01(rng));
+    // Sequenced z, y, x (as gcc evaluated the three arguments; their order is the compiler's).
+    const double z = s * n01(rng);
+    const double y = s * n01(rng);
+    return Vec3(s * n01(rng), y, z);
   };
   const auto count = static_cast<std::size_t>(params.duration_s * params.rate_hz);
   std::vector<HingeChainSample> out(count);

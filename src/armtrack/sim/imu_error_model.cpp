@@ -38,8 +38,12 @@ Eigen::Matrix3d draw_matrix(const TriadErrorParams& t, std::mt19937_64& rng) {
 
 Vec3 draw_bias(const TriadErrorParams& t, std::mt19937_64& rng) {
   Normal n;
-  return Vec3(t.power_on_bias_sigma.x() * n(rng), t.power_on_bias_sigma.y() * n(rng),
-              t.power_on_bias_sigma.z() * n(rng));
+  // Sequenced z, y, x (the order the gcc builds that made the figures drew them in): as three
+  // constructor arguments the order is the compiler's, and a seed's sensor would differ by it.
+  const double z = t.power_on_bias_sigma.z() * n(rng);
+  const double y = t.power_on_bias_sigma.y() * n(rng);
+  const double x = t.power_on_bias_sigma.x() * n(rng);
+  return Vec3(x, y, z);
 }
 
 DeviceErrors draw_device(const ImuErrorProfile& p, std::uint64_t seed, std::uint64_t power_cycle) {

@@ -105,7 +105,12 @@ std::shared_ptr<const RigidMotion> tumble_motion(double seconds, std::uint64_t s
   std::array<MinJerkTrajectory, 3> xyz;
   for (auto& x : xyz) {
     x.hold(2.0);
-    while (x.end_time() < seconds) x.move_to(pos(rng), dur(rng));
+    while (x.end_time() < seconds) {
+      // The draws sequenced (duration first, as the gcc builds that made the figures drew them):
+      // as two arguments their order is the compiler's, and so would the session be.
+      const double d = dur(rng);
+      x.move_to(pos(rng), d);
+    }
   }
   m->set_position(xyz);
   return m;
