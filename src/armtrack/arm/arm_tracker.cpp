@@ -129,6 +129,12 @@ struct ArmTracker::Impl {
     calibration = r;
     calibration.t_end = pose.t;
     calibration.confidence = 1.0;
+    start_slip_watch();
+  }
+
+  /// Tracking has begun (after the scripted start or the flexion-pronation free-motion start):
+  /// the strap-slip watch starts from here.
+  void start_slip_watch() {
     slip.reset();
     watch_slip = params.slip.enabled;
     watch_fed = fed;
@@ -229,9 +235,7 @@ struct ArmTracker::Impl {
     catch_up.clear();
     catch_up.shrink_to_fit();
     calibration.t_end = pose.t;
-    slip.reset();
-    watch_slip = params.slip.enabled;
-    watch_fed = fed;
+    start_slip_watch();
     return true;
   }
 
