@@ -50,12 +50,11 @@ Prepared prepare(const ElbowFitSample& s) {
 using Jacobian = Eigen::Matrix<double, 2, kParams>;
 
 /// The two residuals of one sample (already divided by their σ) and, if `jac`, their derivatives
-/// by the parameters of Model::moved at 0 (the tangent steps (u, w) of the axes are `tan`).
+/// by the parameters of Model::moved at 0 (the tangent steps (u, w) of the axes are `tan`);
+/// (c, sn) = cos, sin of the relative heading at the sample, m.h + m.hr·dt, dt = t − t_ref.
 Eigen::Vector2d residual(const Model& m, const std::array<Vec3, 4>& tan, const Prepared& s,
-                         double t_ref, const ElbowFitSigmas& sg, Jacobian* jac) {
-  const double dt = s.t - t_ref;
-  const double h = m.h + m.hr * dt;
-  const double c = std::cos(h), sn = std::sin(h);
+                         double c, double sn, double dt, const ElbowFitSigmas& sg,
+                         Jacobian* jac) {
   const auto rz = [c, sn](const Vec3& v) {
     return Vec3(c * v.x() - sn * v.y(), sn * v.x() + c * v.y(), v.z());
   };
@@ -97,58 +96,85 @@ std::array<Vec3, 4> tangents_of(const Model& m) {
   return t;
 }
 
-double cost(const Model& m, const std::vector<Prepared>& v, double t_ref,
-            const ElbowFitSigmas& sg) {
-  const std::array<Vec3, 4> tan{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-  double c = 0;
-  for (const auto& s : v) c += residual(m, tan, s, t_ref, sg, nullptr).squaredNorm();
-  return c;
-}
-
 /// Levenberg–Marquardt from one start, a pass at a time (a pass = one sweep over the samples).
+/// A trial step's sweep evaluates its cost and, with it, the normal equations at the trial model:
+/// accepted (the usual case), they are the next iteration's; rejected, they are dropped. The
+/// result is that of the textbook order (cost sweep, then a Jacobian sweep after acceptance)
+/// with one sweep per iteration instead of two.
 struct Run {
+  using Normal = Eigen::Matrix<double, kParams, kParams>;
+  using Vector = Eigen::Matrix<double, kParams, 1>;
   Model m;
   double c = 0.0;
   double lambda = 1e-3;
   int it = 0, tries = 0;
-  bool started = false, have_normal = false, done = false;
-  Eigen::Matrix<double, kParams, kParams> jtj = Eigen::Matrix<double, kParams, kParams>::Zero();
-  Eigen::Matrix<double, kParams, kParams> info = Eigen::Matrix<double, kParams, kParams>::Zero();
-  Eigen::Matrix<double, kParams, 1> jtr = Eigen::Matrix<double, kParams, 1>::Zero();
+  bool started = false, done = false;
+  Normal jtj = Normal::Zero();
+  Normal info = Normal::Zero();
+  Vector jtr = Vector::Zero();
+
+  /// Cost of `n` over `v` and its normal equations (JᵀJ, Jᵀr).
+  static double sweep(const Model& n, const std::vector<Prepared>& v, double t_ref,
+                      const ElbowFitSigmas& sg, Normal& a, Vector& g) {
+    a.setZero();
+    g.setZero();
+    const std::array<Vec3, 4> tan = tangents_of(n);
+    Jacobian J;
+    double cn = 0;
+    // The heading at each sample, turned on from the one before by the heading rate (the samples
+    // are in time order; steps of a few hundredths of a radian, where the series is exact to
+    // 1e-13), recomputed with sin and cos every 32 samples and after larger steps.
+    double c = 1.0, sn = 0.0, t_prev = 0.0;
+    std::size_t k = 0;
+    for (const auto& s : v) {
+      const double dt = s.t - t_ref;
+      const double step = n.hr * (s.t - t_prev);
+      if (k++ % 32 == 0 || !(std::abs(step) < 0.05)) {
+        c = std::cos(n.h + n.hr * dt);
+        sn = std::sin(n.h + n.hr * dt);
+      } else {
+        const double d2 = step * step;
+        const double cd = 1.0 - d2 * (0.5 - d2 / 24.0);
+        const double sd = step * (1.0 - d2 * (1.0 / 6.0 - d2 / 120.0));
+        const double c2 = c * cd - sn * sd;
+        sn = sn * cd + c * sd;
+        c = c2;
+      }
+      t_prev = s.t;
+      const Eigen::Vector2d r = residual(n, tan, s, c, sn, dt, sg, &J);
+      cn += r.squaredNorm();
+      a.noalias() += J.transpose() * J;
+      g.noalias() += J.transpose() * r;
+    }
+    return cn;
+  }
 
   void pass(const std::vector<Prepared>& v, double t_ref, const ElbowFitSigmas& sg) {
     if (!started) {
-      c = cost(m, v, t_ref, sg);
+      c = sweep(m, v, t_ref, sg, jtj, jtr);
+      info = jtj;
       started = true;
       return;
     }
-    if (!have_normal) {
-      jtj.setZero();
-      jtr.setZero();
-      const std::array<Vec3, 4> tan = tangents_of(m);
-      Jacobian J;
-      for (const auto& s : v) {
-        const Eigen::Vector2d r = residual(m, tan, s, t_ref, sg, &J);
-        jtj.noalias() += J.transpose() * J;
-        jtr.noalias() += J.transpose() * r;
-      }
-      info = jtj;
-      have_normal = true;
-      tries = 0;
-      return;
-    }
-    Eigen::Matrix<double, kParams, kParams> a = jtj;
+    Normal a = jtj;
     a.diagonal() *= 1.0 + lambda;
-    const Eigen::Matrix<double, kParams, 1> d = a.ldlt().solve(-jtr);
+    const Vector d = a.ldlt().solve(-jtr);
     const Model n = m.moved(d);
-    const double cn = cost(n, v, t_ref, sg);
+    Normal an;
+    Vector gn;
+    const double cn = sweep(n, v, t_ref, sg, an, gn);
     if (cn < c) {
       const bool converged = c - cn < 1e-6 * c;
       m = n;
       c = cn;
       lambda = std::max(1e-6, lambda * 0.3);
-      have_normal = false;
       done = converged || ++it >= kIterations;
+      if (!done) {  // the information stays that of the last linearisation, as before
+        jtj = an;
+        jtr = gn;
+        info = jtj;
+        tries = 0;
+      }
     } else {
       lambda *= 10.0;
       done = ++tries >= 6;
@@ -257,7 +283,7 @@ bool ElbowAxesFit::step(std::size_t budget) {
   std::size_t spent = 0;
   while (st.running) {
     Run& r = st.runs[st.current];
-    const std::size_t cost = st.v.size() * (r.started && !r.have_normal ? 2 : 1);
+    const std::size_t cost = 2 * st.v.size();  // a sweep with the Jacobian
     if (spent > 0 && spent + cost > budget) break;
     r.pass(st.v, st.t_ref, st.sg);
     spent += cost;
