@@ -63,6 +63,7 @@ struct SessionData {
   /// + bias instability + rate random walk.
   std::vector<std::array<Vec3, 2>> true_bias;
   std::vector<Vec3> true_scale;  ///< gyro scale-factor errors (diagonal of the device matrix − 1)
+  std::vector<Vec3> true_acc_scale;  ///< the same of the accelerometers
 };
 
 sim::ErrorSwitches g_switches;  // --off NAME: diagnostic ablation of one error source
@@ -134,6 +135,8 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
     for (int s = 0; s < 2; ++s) {
       d.true_scale.push_back(sc.scenario->error_model(s).device().gyro_matrix.diagonal() -
                              Vec3::Ones());
+      d.true_acc_scale.push_back(sc.scenario->error_model(s).device().acc_matrix.diagonal() -
+                                 Vec3::Ones());
     }
   }
   sim::BoardSource& src = sc.scenario->source();
@@ -408,6 +411,8 @@ bool set_param(const std::string& kv) {
                              {"acc_noise", nullptr, &E::acc_noise},
                              {"gyro_bias_walk", nullptr, &E::gyro_bias_walk},
                              {"gyro_scale_init", &P::gyro_scale_init, nullptr},
+                             {"acc_scale_init", &P::acc_scale_init, nullptr},
+                             {"acc_scale_walk", nullptr, &E::acc_scale_walk},
                              {"gyro_scale_walk", nullptr, &E::gyro_scale_walk},
                              {"acc_bias_walk", nullptr, &E::acc_bias_walk},
                              {"acc_model_rel", nullptr, &E::acc_model_rel},
@@ -446,9 +451,10 @@ bool set_param(const std::string& kv) {
         static_cast<int>(v);
     return true;
   }
-  if (k == "fm.fit_budget" || k == "fm.replay_per_sample") {
-    (k == "fm.fit_budget" ? g_params.free_motion_elbow.fit_budget
-                          : g_params.free_motion_elbow.replay_per_sample) =
+  if (k == "fm.fit_budget" || k == "fm.replay_per_sample" || k == "fm.replay_acc_every") {
+    (k == "fm.fit_budget"          ? g_params.free_motion_elbow.fit_budget
+     : k == "fm.replay_per_sample" ? g_params.free_motion_elbow.replay_per_sample
+                                   : g_params.free_motion_elbow.replay_acc_every) =
         static_cast<std::size_t>(v);
     return true;
   }
@@ -736,6 +742,11 @@ FreeMotionScore score_free_motion(const SessionData& d) {
       }
       std::printf("  mounting %d error: calibrated %.2f %.2f %.2f°, at the end %.2f %.2f %.2f°\n",
                   seg, rc.x(), rc.y(), rc.z(), rf.x(), rf.y(), rf.z());
+      if (!d.true_acc_scale.empty()) {
+        const Vec3 e = 100 * tracker.acc_scale(seg), t = 100 * d.true_acc_scale[seg];
+        std::printf("  accelerometer %d scale at the end %.2f %.2f %.2f %%, true %.2f %.2f %.2f %%\n",
+                    seg, e.x(), e.y(), e.z(), t.x(), t.y(), t.z());
+      }
     }
   }
   for (const sim::ArmBlock& b : d.session->blocks()) {

@@ -11,6 +11,7 @@
 #include "armtrack/arm/elbow_axis_estimation.hpp"
 #include "armtrack/core/units.hpp"
 #include "armtrack/sim/arm_session.hpp"
+#include "armtrack/sim/imu_error_profile.hpp"
 #include "armtrack/simulate/simulated_arm.hpp"
 
 namespace armtrack::arm {
@@ -117,15 +118,18 @@ struct Session {
   ArmConfig config;
   std::vector<ImuSample> ua, fa;
   std::vector<double> cable;
+  std::array<Eigen::Matrix3d, 2> true_mounting;
 };
 
-Session free_motion_session() {
+Session free_motion_session(double seconds = 70.0, const sim::ImuErrorProfile* profile = nullptr) {
   sim::ScenarioOptions o;
   o.seed = 3;
-  o.seconds = 70.0;
+  o.seconds = seconds;
+  if (profile != nullptr) o.profile = *profile;
   auto sc = sim::make_arm_session_scenario(sim::free_motion_session_params(), o);
   Session s;
   s.config = simulate::arm_config_of(*sc.scenario->arm_description());
+  s.true_mounting = {sc.session->true_mounting(0), sc.session->true_mounting(1)};
   const std::size_t n =
       std::min<std::size_t>(sc.session->sample_count(),
                             static_cast<std::size_t>(o.seconds * s.config.rate_hz));
@@ -169,6 +173,46 @@ TEST(ElbowFreeMotion, DeterministicAndTheSpreadReplayIsTheReplayAtOnce) {
   ASSERT_GT(first_a, first_c);
   // 30 s of replay at 47 net samples per sample pair: under a second later.
   EXPECT_LT(static_cast<double>(first_a - first_c) / s.config.rate_hz, 1.0);
+}
+
+double angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return units::rad_to_deg(rotation_angle(Quat(a) * Quat(b).conjugate()));
+}
+
+TEST(ElbowFreeMotion, EstimatesAccelerometerScaleFactorsAndKeepsTheMountings) {
+  // The thesis' sensors with their own scale factors replaced by known ones: 1.5 % on the
+  // forearm's z, −1 % on the upper arm's x (a MEMS part's sensitivity tolerance, 2–3σ of the
+  // simulator's draw). Left out, such errors turn the upper arm's mounting estimate (here by
+  // about 0.2° at the end; by 1.7° for a minute in bench_arm's free-motion seed 20).
+  sim::ImuErrorProfile profile = sim::ImuErrorProfile::adis16350();
+  profile.acc.scale_factor_sigma.setZero();
+  const Vec3 scale[2] = {Vec3(-0.01, 0.0, 0.0), Vec3(0.0, 0.0, 0.015)};
+  Session s = free_motion_session(200.0, &profile);
+  for (auto* v : {&s.ua, &s.fa}) {
+    const Vec3& k = scale[v == &s.ua ? 0 : 1];
+    for (ImuSample& x : *v) x.acc = (Vec3::Ones() + k).cwiseProduct(x.acc);
+  }
+  ArmTrackerParams on, off;
+  off.acc_scale_init = 0.0;
+  ArmTracker a(s.config, on), b(s.config, off);
+  for (std::size_t k = 0; k < s.ua.size(); ++k) {
+    a.update(s.ua[k], s.fa[k], s.cable[k]);
+    b.update(s.ua[k], s.fa[k], s.cable[k]);
+  }
+  ASSERT_EQ(a.pose().calibration, CalibrationState::kTracking);
+  ASSERT_EQ(b.pose().calibration, CalibrationState::kTracking);
+  // The forearm turns every axis through gravity: its scale factors are observable, within
+  // 0.3 % of the truth. (The upper arm's hinge axis rarely points up or down: its estimate is
+  // weak and not checked here.)
+  EXPECT_LT((a.acc_scale(1) - scale[1]).cwiseAbs().maxCoeff(), 0.003)
+      << 100 * a.acc_scale(1).transpose() << " %";
+  for (int seg = 0; seg < 2; ++seg) EXPECT_EQ(b.acc_scale(seg), Vec3::Zero()) << seg;
+  // The upper arm's mounting, which the scale error turns: closer to the truth with the
+  // estimate than without it.
+  const double with = angle_deg(a.mounting(0), s.true_mounting[0]);
+  const double without = angle_deg(b.mounting(0), s.true_mounting[0]);
+  EXPECT_LT(with, 1.0) << with << "° vs " << without << "°";
+  EXPECT_LT(with, 0.7 * without) << with << "° vs " << without << "°";
 }
 
 }  // namespace

@@ -113,6 +113,7 @@ struct ArmTracker::Impl {
     in.gyro_bias_sigma = params.gyro_bias_init;
     in.acc_bias_sigma = params.acc_bias_init;
     in.gyro_scale_sigma = params.gyro_scale_init;
+    in.acc_scale_sigma = 0.0;  // estimated on the free-motion start only (ArmTrackerParams)
     return in;
   }
 
@@ -217,11 +218,13 @@ struct ArmTracker::Impl {
     in.given_orientation = true;
     in.orientation = elbow_free->replay_orientation();
     in.mounting_sigma = elbow_free->mounting_sigma();
+    in.acc_scale_sigma = params.acc_scale_init;
     ekf.init(in);
     for (auto& d : rest) d.reset();
     delayed.clear();
     catch_up = elbow_free->take_replay();
     catch_up_next = 0;
+    replay_end = catch_up.size();
   }
 
   /// Feeds the replay on; true once it has reached the present sample.
@@ -230,7 +233,14 @@ struct ArmTracker::Impl {
     const std::size_t end = k == 0 ? catch_up.size() : std::min(catch_up.size(), catch_up_next + k);
     // Not live: no torso sample of the same instant (the free-motion paths assume a fixed
     // shoulder, docs/arm.md 'Moving trunk').
-    while (catch_up_next < end) step(catch_up[catch_up_next++], false);
+    // The replayed samples correct with the accelerometers at every replay_acc_every-th only;
+    // those that arrived during the replay at every one, as live samples are.
+    const std::size_t every = std::max<std::size_t>(1, params.free_motion_elbow.replay_acc_every);
+    while (catch_up_next < end) {
+      acc_every = catch_up_next < replay_end ? every : 1;
+      step(catch_up[catch_up_next++], false);
+    }
+    acc_every = 1;
     if (catch_up_next < catch_up.size()) return false;
     catch_up.clear();
     catch_up.shrink_to_fit();
@@ -305,7 +315,7 @@ struct ArmTracker::Impl {
       }
       trunk.before_update(ekf, live, delayed[i0].gyr[0], alpha[0], delayed[i0].acc[0]);
       if (fed == reopen_at) ekf.reopen_mounting(slipped, params.slip.reopen_sigma);
-      ekf.update(delayed[i0].gyr, delayed[i0].acc, alpha, quiet);
+      ekf.update(delayed[i0].gyr, delayed[i0].acc, alpha, quiet, fed % acc_every == 0);
       trunk.after_update(ekf);
       fed_gyr = delayed[i0].gyr;
       ++fed;
@@ -409,6 +419,8 @@ struct ArmTracker::Impl {
   std::unique_ptr<ElbowFreeMotionCalibrator> elbow_free;  // free motion, flexion-pronation
   std::vector<TwoImuSample> catch_up;  // its replay, then the samples that came during it
   std::size_t catch_up_next = 0;       // the next of them to feed
+  std::size_t replay_end = 0;          // catch_up's samples before it: the replay's
+  std::size_t acc_every = 1;           // accelerometer corrections at every this-many-th sample fed
   int free_calibrations = 0;                // free->calibrations() already copied
   MovingTrunk trunk;  // torso IMU / shoulder acceleration (docs/arm.md, 'Moving trunk')
   StrapSlipMonitor slip;                    // the scripted start's strap-slip watch
@@ -481,6 +493,9 @@ Vec3 ArmTracker::gyro_scale_upper_arm() const {
 }
 Vec3 ArmTracker::gyro_scale_forearm() const {
   return impl_->ekf.gyro_scale(1);
+}
+Vec3 ArmTracker::acc_scale(int segment) const {
+  return impl_->ekf.acc_scale(segment);
 }
 void ArmTracker::reset() {
   const ArmConfig c = impl_->config;

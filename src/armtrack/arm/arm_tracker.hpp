@@ -25,6 +25,13 @@ struct ArmTrackerParams {
   /// σ of each gyro axis' scale-factor error, − (estimated in motion; 1 %: the order of a MEMS
   /// gyro's sensitivity tolerance over temperature, the ADIS16350 class included).
   double gyro_scale_init = 0.01;
+  /// σ of each accelerometer axis' scale-factor error on the free-motion start of an anatomical
+  /// elbow, − (estimated in motion; 0: not estimated; 1 %: a MEMS accelerometer's sensitivity
+  /// tolerance). There the upper arm's long axis comes from the forearm accelerometer's lever
+  /// arm, which a 1 % scale error on one axis turns by 1–2°. The scripted start calibrates the
+  /// mountings from its protocol and leaves the scale out (estimating it there cost accuracy:
+  /// bench/README.md, 'Accelerometer scale factors').
+  double acc_scale_init = 0.01;
   double mounting_heading_init = 0.05;  ///< σ of the calibrated hinge/forward axes, rad
   double rest_gyro_threshold = 0.035;   ///< rest: mean |ω| over the window below this, rad/s
   double rest_acc_threshold = 0.15;     ///< rest: accelerometer std over the window below, m/s²
@@ -79,6 +86,9 @@ class ArmTracker {
   /// Current gyro scale-factor error estimates per sensor axis (measured = (1 + s)·true + bias).
   Vec3 gyro_scale_upper_arm() const;
   Vec3 gyro_scale_forearm() const;
+  /// Accelerometer scale-factor error estimates per sensor axis (zero unless estimated: the
+  /// free-motion start of an anatomical elbow, ArmTrackerParams::acc_scale_init).
+  Vec3 acc_scale(int segment) const;
   /// The free-motion start's state (nullptr with a scripted start or "elbow": "flexion-pronation").
   const FreeMotionTracker* free_motion() const;
   /// The free-motion start of an anatomical elbow (nullptr unless arm.json says "free-motion"

@@ -127,6 +127,11 @@ struct ElbowFreeMotionParams {
   /// next 30/(this − 1) s or so and tracking starts when it has reached the present, the
   /// tracker's cost per sample pair staying below about this many filter updates.
   std::size_t replay_per_sample = 48;
+  /// The replay corrects with the accelerometers at every this-many-th sample (the gyros and
+  /// the hinge at every one): their σ is dominated by the lever-arm model's error, correlated
+  /// over many samples, so half of them carry nearly all the information at half the cost
+  /// (bench/README.md, 'Tracker cost').
+  std::size_t replay_acc_every = 2;
   /// On this path the two-segment filter's angular accelerations are the least-squares slope of
   /// the gyro over ± this many samples (the scripted path's ±3 leave the white noise in them,
   /// which biases the filter's lever-arm model, and with it the upper arm's mounting about its

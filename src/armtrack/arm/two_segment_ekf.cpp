@@ -47,6 +47,7 @@ void TwoSegmentEkf::init(const TwoSegmentEkfInit& in) {
     bg_[s] = in.gyro_bias[s];
     ba_[s].setZero();
     sg_[s].setZero();
+    sa_[s].setZero();
     p_[s] = in.sensor_position[s];
     len_[s] = in.length[s];
     const Vec3 var(in.tilt_sigma * in.tilt_sigma, in.tilt_sigma * in.tilt_sigma,
@@ -73,7 +74,11 @@ void TwoSegmentEkf::init(const TwoSegmentEkfInit& in) {
     P_.block<3, 3>(kS + 3 * s, kS + 3 * s)
         .diagonal()
         .setConstant(in.gyro_scale_sigma * in.gyro_scale_sigma);
+    P_.block<3, 3>(kSa + 3 * s, kSa + 3 * s)
+        .diagonal()
+        .setConstant(in.acc_scale_sigma * in.acc_scale_sigma);
   }
+  acc_scale_on_ = in.acc_scale_sigma > 0;
   started_ = false;
 }
 
@@ -82,7 +87,7 @@ Quat TwoSegmentEkf::segment(int s) const {
 }
 
 void TwoSegmentEkf::update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc,
-                           const std::array<Vec3, 2>& alpha, bool rest) {
+                           const std::array<Vec3, 2>& alpha, bool rest, bool use_acc) {
   if (started_) {
     std::array<Vec3, 2> rate;
     for (int s = 0; s < 2; ++s) rate[s] = corrected_rate(s, 0.5 * (prev_gyr_[s] + gyr[s]));
@@ -92,7 +97,7 @@ void TwoSegmentEkf::update(const std::array<Vec3, 2>& gyr, const std::array<Vec3
   prev_gyr_ = gyr;
   std::array<Vec3, 2> w;
   for (int s = 0; s < 2; ++s) w[s] = corrected_rate(s, gyr[s]);
-  update_acc(w, alpha, acc);
+  if (use_acc) update_acc(w, alpha, acc);
   update_hinge();
   if (rest) update_rest(gyr);
 }
@@ -131,6 +136,8 @@ void TwoSegmentEkf::propagate(const std::array<Vec3, 2>& rate, bool hold) {
     P_.diagonal().segment<3>(kBg + 3 * s).array() += p.gyro_bias_walk * p.gyro_bias_walk * dt_;
     P_.diagonal().segment<3>(kBa + 3 * s).array() += p.acc_bias_walk * p.acc_bias_walk * dt_;
     P_.diagonal().segment<3>(kS + 3 * s).array() += p.gyro_scale_walk * p.gyro_scale_walk * dt_;
+    if (acc_scale_on_)
+      P_.diagonal().segment<3>(kSa + 3 * s).array() += p.acc_scale_walk * p.acc_scale_walk * dt_;
   }
 }
 
@@ -147,12 +154,16 @@ void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Ve
   const Eigen::Matrix3d Cu = C_[0].toRotationMatrix();
   const Eigen::Matrix3d Mu = m_[0].toRotationMatrix();  // sensor → segment
   const Eigen::Matrix3d Ku = rigid_matrix(w[0], alpha[0]);
+  // Each accelerometer measures (1 + s)⊙(its true specific force) + b: the rows of the other
+  // states' derivatives scale by 1 + s (the scale's own derivative is the true specific force).
+  const Vec3 ku = Vec3::Ones() + sa_[0];
   const Vec3 kin_u = Ku * (Mu.transpose() * p_[0]);
-  const Vec3 h_u = kin_u + Cu.transpose() * g_up + ba_[0];
-  y.head<3>() = f[0] - h_u;
-  H.block<3, 3>(0, kTheta) = Cu.transpose() * skew(g_up);
+  const Vec3 true_u = kin_u + Cu.transpose() * g_up;
+  y.head<3>() = f[0] - (ku.cwiseProduct(true_u) + ba_[0]);
+  H.block<3, 3>(0, kTheta) = ku.asDiagonal() * (Cu.transpose() * skew(g_up));
   H.block<3, 3>(0, kBa) = Eigen::Matrix3d::Identity();
-  H.block<3, 3>(0, kP) = Ku * Mu.transpose();
+  H.block<3, 3>(0, kP) = ku.asDiagonal() * (Ku * Mu.transpose());
+  if (acc_scale_on_) H.block<3, 3>(0, kSa) = true_u.asDiagonal();
   const double su = p.acc_model_floor * p.acc_model_floor +
                     std::pow(p.acc_model_rel * kin_u.norm(), 2) + white +
                     p.alpha_sigma * p.alpha_sigma * p_[0].squaredNorm();
@@ -166,17 +177,20 @@ void TwoSegmentEkf::update_acc(const std::array<Vec3, 2>& w, const std::array<Ve
   const Vec3 a_elbow = Cu * (Ku * elbow_u);  // body frame
   const Vec3 kin_f_own = Kf * (Mf.transpose() * p_[1]);
   const Vec3 v_f = a_elbow + g_up;
-  const Vec3 h_f = Cf.transpose() * v_f + kin_f_own + ba_[1];
-  y.tail<3>() = f[1] - h_f;
-  H.block<3, 3>(3, kTheta + 3) = Cf.transpose() * skew(v_f);
-  H.block<3, 3>(3, kTheta) = -Cf.transpose() * skew(a_elbow);
+  const Vec3 kf = Vec3::Ones() + sa_[1];
+  const Vec3 true_f = Cf.transpose() * v_f + kin_f_own;
+  y.tail<3>() = f[1] - (kf.cwiseProduct(true_f) + ba_[1]);
+  H.block<3, 3>(3, kTheta + 3) = kf.asDiagonal() * (Cf.transpose() * skew(v_f));
+  H.block<3, 3>(3, kTheta) = kf.asDiagonal() * (-Cf.transpose() * skew(a_elbow));
   H.block<3, 3>(3, kBa + 3) = Eigen::Matrix3d::Identity();
-  H.block<3, 3>(3, kP + 3) = Kf * Mf.transpose();
+  H.block<3, 3>(3, kP + 3) = kf.asDiagonal() * (Kf * Mf.transpose());
+  if (acc_scale_on_) H.block<3, 3>(3, kSa + 3) = true_f.asDiagonal();
   // The elbow sits at (0, 0, −l) in the upper arm's segment frame, Muᵀ·(0, 0, −l) in its sensor
   // frame: the upper arm's mounting (all three axes, the one about the hinge included, which the
   // hinge constraint cannot see) moves the elbow the forearm accelerometer feels.
   // m ← exp(δ)·m turns Muᵀ·e into Muᵀ·(e + e × δ).
-  H.block<3, 3>(3, kM) = Cf.transpose() * Cu * Ku * Mu.transpose() * skew(Vec3(0, 0, -len_[0]));
+  H.block<3, 3>(3, kM) =
+      kf.asDiagonal() * (Cf.transpose() * Cu * Ku * Mu.transpose() * skew(Vec3(0, 0, -len_[0])));
   const double kin_f = (Cf.transpose() * a_elbow + kin_f_own).norm();
   const double sf = p.acc_model_floor * p.acc_model_floor + std::pow(p.acc_model_rel * kin_f, 2) +
                     white +
@@ -289,6 +303,7 @@ void TwoSegmentEkf::inject(const Eigen::Matrix<double, kN, 1>& dx) {
     m_[s] = (quat_from_rotvec(dx.segment<3>(kM + 3 * s)) * m_[s]).normalized();
     p_[s] += dx.segment<3>(kP + 3 * s);
     sg_[s] += dx.segment<3>(kS + 3 * s);
+    sa_[s] += dx.segment<3>(kSa + 3 * s);
   }
 }
 

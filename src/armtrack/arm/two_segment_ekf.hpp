@@ -19,6 +19,7 @@ struct TwoSegmentEkfParams {
   double gyro_bias_walk = 2e-5;   ///< gyro bias random walk, rad/s/√s
   double gyro_scale_walk = 1e-6;  ///< gyro scale-factor random walk, 1/√s (slow thermal change)
   double acc_bias_walk = 2e-4;    ///< accelerometer bias random walk, m/s²/√s
+  double acc_scale_walk = 1e-6;   ///< accelerometer scale-factor random walk, 1/√s
   /// Accelerometer model error: σ added per m/s² of predicted kinematic acceleration (lever arm
   /// and soft-tissue uncertainty), and a floor for vibration and model mismatch, m/s².
   double acc_model_rel = 0.15;
@@ -42,6 +43,9 @@ struct TwoSegmentEkfInit {
   double gyro_bias_sigma = 0.003;  ///< rad/s
   double acc_bias_sigma = 0.5;     ///< m/s²
   double gyro_scale_sigma = 0.01;  ///< gyro scale-factor error per axis, − (1 %)
+  /// Accelerometer scale-factor error per axis, − (1 %; 0: not estimated). Left out, an error of
+  /// 1 % on one axis tilts what the filter takes for gravity and turns the mountings by 1–2°.
+  double acc_scale_sigma = 0.01;
   /// Start from these sensor → body orientations instead of the N-pose (free-motion start):
   /// orientation errors σ tilt_sigma (x, y) and heading_sigma (z), mounting errors σ
   /// mounting_sigma about the segment's x, y, z, uncorrelated.
@@ -52,9 +56,11 @@ struct TwoSegmentEkfInit {
 
 class TwoSegmentEkf {
  public:
-  static constexpr int kN = 36;
+  static constexpr int kN = 42;
   using Mat = Eigen::Matrix<double, kN, kN>;
-  enum : int { kTheta = 0, kBg = 6, kBa = 12, kM = 18, kP = 24, kS = 30 };
+  /// Error-state blocks, 3 per segment: orientation, gyro bias, accelerometer bias, mounting,
+  /// sensor position, gyro scale, accelerometer scale.
+  enum : int { kTheta = 0, kBg = 6, kBa = 12, kM = 18, kP = 24, kS = 30, kSa = 36 };
   static constexpr int kUpperArm = 0;
   static constexpr int kForearm = 1;
 
@@ -66,7 +72,7 @@ class TwoSegmentEkf {
   /// compensated), their angular accelerations (sensor frames, rad/s²) and whether both are at
   /// rest. The orientation is integrated with the mean of this and the previous gyro sample.
   void update(const std::array<Vec3, 2>& gyr, const std::array<Vec3, 2>& acc,
-              const std::array<Vec3, 2>& alpha, bool rest);
+              const std::array<Vec3, 2>& alpha, bool rest, bool use_acc = true);
 
   /// Segment → body at the latest sample.
   Quat segment(int s) const;
@@ -82,6 +88,8 @@ class TwoSegmentEkf {
   /// The gyro sample (raw, rad/s) of the latest update, sensor frame.
   Vec3 last_gyro(int s) const { return prev_gyr_[s]; }
   Vec3 acc_bias(int s) const { return ba_[s]; }
+  /// Accelerometer scale-factor errors per sensor axis (measured = (1 + s) · true + bias), −.
+  Vec3 acc_scale(int s) const { return sa_[s]; }
   Quat mounting(int s) const { return m_[s]; }
   Vec3 sensor_position(int s) const { return p_[s]; }
   double length(int s) const { return len_[s]; }
@@ -129,12 +137,13 @@ class TwoSegmentEkf {
   TwoSegmentEkfParams p;
   double dt_;
   std::array<Quat, 2> C_{};  // sensor → body
-  std::array<Vec3, 2> bg_{}, ba_{}, p_{}, sg_{};
+  std::array<Vec3, 2> bg_{}, ba_{}, p_{}, sg_{}, sa_{};
   std::array<Quat, 2> m_{};
   std::array<double, 2> len_{};
   Mat P_;
   std::array<Vec3, 2> prev_gyr_{};
   bool started_ = false;
+  bool acc_scale_on_ = true;
   Vec3 shoulder_acc_ = Vec3::Zero();
   double shoulder_sigma_ = 0.0;
   double common_product_ = 0.0;
