@@ -44,6 +44,10 @@ class ArmScriptBuilder {
 
   double now() const { return s_.keys_.back().t; }
   const ArmJoints& last() const { return s_.keys_.back().j; }
+  /// One uniform draw. Draws are sequenced one statement each: where several were the arguments
+  /// of one call their order was the compiler's (gcc right to left, clang left to right) and a
+  /// clang build simulated other sessions; they are now drawn in gcc's order, so every figure
+  /// measured before stays.
   double uni(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
   double deg(double lo, double hi) { return deg_to_rad(uni(lo, hi)); }
 
@@ -152,7 +156,8 @@ class ArmScriptBuilder {
     reach.q[ArmJoints::kPronation] = deg(-20, 20);
     reach.q[ArmJoints::kHookMm] = uni(45, 75);
     move(reach, uni(1.0, 1.6));
-    hook_to(uni(25, 38), uni(0.4, 0.7));  // grip the cup
+    const double grip_s = uni(0.4, 0.7);  // drawn before the opening (see ArmScriptBuilder)
+    hook_to(uni(25, 38), grip_s);         // grip the cup
     ArmJoints lift = last();
     lift.q[ArmJoints::kElevation] += deg(5, 15);
     lift.q[ArmJoints::kFlexion] += deg(10, 30);
@@ -160,7 +165,8 @@ class ArmScriptBuilder {
     move(lift, uni(0.8, 1.2));
     hold(uni(0.3, 0.8));
     move(reach, uni(0.8, 1.2));
-    hook_to(uni(45, 70), uni(0.3, 0.6));  // release
+    const double release_s = uni(0.3, 0.6);
+    hook_to(uni(45, 70), release_s);  // release
     ArmJoints back = rest_pose();
     move(back, uni(1.0, 1.5));  // closes the hook on the way back
   }
@@ -187,7 +193,8 @@ class ArmScriptBuilder {
     l.q[ArmJoints::kFlexion] = deg(5, 30);
     l.q[ArmJoints::kPronation] = deg(-15, 15);
     move(l, uni(1.3, 1.8));
-    hook_to(uni(30, 60), uni(0.4, 0.7));
+    const double open_s = uni(0.4, 0.7);
+    hook_to(uni(30, 60), open_s);
     hold(uni(0.2, 0.6));
     hook_to(0.0, uni(0.4, 0.7));
     move(rest_pose(), uni(1.3, 1.8));
@@ -228,7 +235,8 @@ class ArmScriptBuilder {
     r.q[ArmJoints::kFlexion] = deg(60, 100);
     r.q[ArmJoints::kElevation] = deg(5, 35);
     move(r, uni(0.8, 1.2));
-    r.q[ArmJoints::kPronation] = (uni(0, 1) < 0.5 ? -1 : 1) * deg(40, 80);
+    const double sign = uni(0, 1) < 0.5 ? -1 : 1;
+    r.q[ArmJoints::kPronation] = sign * deg(40, 80);
     move(r, uni(0.6, 1.0));
     hold(uni(0.1, 0.5));
     move(rest_pose(), uni(0.9, 1.3));
@@ -300,16 +308,21 @@ ArmSession::ArmSession(const ArmSessionParams& params) : params_(params) {
   length_[kForearm] = b.uni(0.30, 0.37);  // elbow → hook tip on the prosthesis
   const double max_err = deg_to_rad(params.mounting_error_deg);
   for (int s = 0; s < 2; ++s) {
-    Vec3 axis(b.uni(-1, 1), b.uni(-1, 1), b.uni(-1, 1));
+    Vec3 axis;
+    axis.z() = b.uni(-1, 1);
+    axis.y() = b.uni(-1, 1);
+    axis.x() = b.uni(-1, 1);
     axis.normalize();
     const double angle = max_err * b.uni(1.0 / 3.0, 1.0);
     mounting_[s] = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * nominal_mounting();
   }
   // Lateral surface of the arm, 3.5–5.5 cm off the bone axis, 40–65 % down the segment.
-  sensor_pos_[kUpperArm] =
-      Vec3(b.uni(0.035, 0.055), b.uni(-0.015, 0.015), -length_[kUpperArm] * b.uni(0.4, 0.65));
-  sensor_pos_[kForearm] =
-      Vec3(b.uni(0.03, 0.05), b.uni(-0.015, 0.015), -length_[kForearm] * b.uni(0.3, 0.55));
+  sensor_pos_[kUpperArm].z() = -length_[kUpperArm] * b.uni(0.4, 0.65);
+  sensor_pos_[kUpperArm].y() = b.uni(-0.015, 0.015);
+  sensor_pos_[kUpperArm].x() = b.uni(0.035, 0.055);
+  sensor_pos_[kForearm].z() = -length_[kForearm] * b.uni(0.3, 0.55);
+  sensor_pos_[kForearm].y() = b.uni(-0.015, 0.015);
+  sensor_pos_[kForearm].x() = b.uni(0.03, 0.05);
   for (double& p : sway_phase_) p = b.uni(0, 2 * units::kPi);
   if (params.start == ArmStart::kFreeMotion) {
     // Sitting relaxed, then moving about from the first seconds.
@@ -351,8 +364,16 @@ void ArmSession::build_trunk_script(double t_start) {
   for (double& p : gait_phase_) p = uni(0, 2 * units::kPi);
   // Sternum IMU: 18 cm medial of the shoulder centre, in front of it, a little below; strapped
   // square to the trunk within a few degrees.
-  torso_pos_ = Vec3(-0.18 + uni(-0.02, 0.02), 0.10 + uni(0.0, 0.03), -0.12 + uni(-0.03, 0.03));
-  Vec3 axis(uni(-1, 1), uni(-1, 1), uni(-1, 1));
+  {
+    const double z = -0.12 + uni(-0.03, 0.03);  // drawn z, y, x (see ArmScriptBuilder)
+    const double y = 0.10 + uni(0.0, 0.03);
+    const double x = -0.18 + uni(-0.02, 0.02);
+    torso_pos_ = Vec3(x, y, z);
+  }
+  Vec3 axis;
+  axis.z() = uni(-1, 1);
+  axis.y() = uni(-1, 1);
+  axis.x() = uni(-1, 1);
   axis.normalize();
   torso_mounting_ = Eigen::AngleAxisd(deg_to_rad(uni(2.0, 8.0)), axis).toRotationMatrix();
   trunk_keys_ = {{0.0, {0, 0, 0, 0}}, {t_start, {0, 0, 0, 0}}};
@@ -371,7 +392,8 @@ void ArmSession::build_trunk_script(double t_start) {
       const int turns = uni(0, 1) < 0.5 ? 1 : 2;
       for (int i = 0; i < turns; ++i) {
         key(uni(3.0, 6.0), v);
-        v[kYaw] += (uni(0, 1) < 0.5 ? -1 : 1) * deg_to_rad(uni(60, 180));
+        const double sign = uni(0, 1) < 0.5 ? -1 : 1;
+        v[kYaw] += sign * deg_to_rad(uni(60, 180));
         key(uni(1.5, 3.0), v);
       }
       key(uni(2.0, 5.0), v);
@@ -394,7 +416,8 @@ void ArmSession::build_trunk_script(double t_start) {
       key(uni(2.0, 4.0), up);
     } else if (type == 2) {  // turn the trunk about the vertical, hold, back (or stay)
       const std::array<double, 4> before = v;
-      v[kYaw] += (uni(0, 1) < 0.5 ? -1 : 1) * deg_to_rad(uni(20, 45));
+      const double sign = uni(0, 1) < 0.5 ? -1 : 1;
+      v[kYaw] += sign * deg_to_rad(uni(20, 45));
       key(uni(1.5, 3.0), v);
       key(uni(1.0, 4.0), v);
       if (uni(0, 1) < 0.6) key(uni(1.5, 3.0), before);

@@ -195,7 +195,8 @@ class Patient {
           open = g.aperture_mm - tol - 8.0;
           if (open < 6.0) open = std::min(kWidestMm, g.aperture_mm + tol + 8.0);
         }
-        hook_to(open, reaction(), uni(0.5, 0.7));
+        const double open_s = uni(0.5, 0.7);  // drawn first: gcc's order as call arguments
+        hook_to(open, reaction(), open_s);
         break;
       }
       case ExerciseKind::kGraspAndPlace:
@@ -215,8 +216,8 @@ class Patient {
   /// Open wider than the object on the way to it, then close to its width.
   void grasp_at(const Vec3& object, double delay) {
     reach(object, wide(trial_), delay);
-    hook_to(trial_.params.width_mm + uni(-0.15, 0.15) * trial_.params.tolerance_mm,
-            uni(0.1, 0.2), 0.4);
+    const double delay_s = uni(0.1, 0.2);  // drawn first: gcc's order as call arguments
+    hook_to(trial_.params.width_mm + uni(-0.15, 0.15) * trial_.params.tolerance_mm, delay_s, 0.4);
   }
 
   void sweep(train::RomMovement m, double target_deg) {
