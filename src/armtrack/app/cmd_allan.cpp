@@ -5,6 +5,7 @@
 #include <memory>
 #include <sstream>
 
+#include "armtrack/app/progress.hpp"
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/output_file.hpp"
@@ -42,13 +43,6 @@ std::vector<std::size_t> parse_factors(const std::string& af, const std::string&
   throw UsageError("--taus must be octave, decade, all or log:N (got '" + taus + "')");
 }
 
-void progress_bar(std::size_t done, std::size_t total) {
-  const int width = 40;
-  const int fill = total ? static_cast<int>(width * done / total) : width;
-  std::fprintf(stderr, "\rallan [%.*s%*s] %3zu%%", fill, "########################################",
-               width - fill, "", total ? 100 * done / total : 100);
-  if (done == total) std::fprintf(stderr, "\n");
-}
 
 struct AllanArgs {
   std::string input, output, plot, params, data = "freq", dev = "oadev", af, taus;
@@ -64,7 +58,9 @@ int run_imu(const AllanArgs& a) {
   run.factors = [&a](std::size_t max_af) {
     return parse_factors(a.af, a.taus.empty() ? "log:200" : a.taus, max_af);
   };
-  const auto results = offline::allan_of_imu(run, progress_bar);
+  ProgressLine progress("allan", true);
+  const auto results = offline::allan_of_imu(
+      run, [&progress](std::size_t d, std::size_t t) { progress.fraction(d, t); });
   for (const auto& r : results) std::printf("%s\n", offline::params_note(r).c_str());
   if (!a.params.empty()) offline::write_noise_params(a.params, results, a.input);
   if (!a.plot.empty()) offline::write_imu_allan_plot(a.plot, a.input, results);
@@ -88,7 +84,9 @@ int run_allan(const AllanArgs& a) {
   run.factors = [&a](std::size_t max_af) {
     return parse_factors(a.af, a.taus.empty() ? "octave" : a.taus, max_af);
   };
-  const auto pts = offline::allan_of_column(run, progress_bar);
+  ProgressLine progress("allan", true);
+  const auto pts = offline::allan_of_column(
+      run, [&progress](std::size_t d, std::size_t t) { progress.fraction(d, t); });
   if (!a.plot.empty()) offline::write_column_allan_plot(a.plot, run, a.dev, pts);
   std::fprintf(stderr, "wrote %zu points to %s\n", pts.size(), a.output.c_str());
   return 0;

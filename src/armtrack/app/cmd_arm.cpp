@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/progress.hpp"
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/calib/calibration_file.hpp"
 #include "armtrack/core/error.hpp"
@@ -46,10 +47,8 @@ int run_arm(const std::string& input, const std::string& config_path, const std:
   run.joints = joints;
   offline::ArmRecordingHooks hooks;
   hooks.message = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  hooks.progress = [](int pct) {
-    std::fprintf(stderr, "\rarm: %3d%%", pct);
-    if (pct == 100) std::fprintf(stderr, "\n");
-  };
+  ProgressLine progress("arm");
+  hooks.progress = [&progress](int pct) { progress.percent(pct); };
   hooks.interrupted = interrupted;
   const offline::ArmRecordingResult r = offline::track_arm_recording(run, hooks);
   if (!r.completed) return 1;

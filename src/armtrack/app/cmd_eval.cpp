@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <memory>
 
+#include "armtrack/app/progress.hpp"
 #include "armtrack/app/command.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/output_file.hpp"
@@ -28,15 +29,18 @@ int run_eval_broad(const std::string& dir, const std::vector<std::string>& filte
   eval.nine_d = mode == "9d" || mode == "both";
   eval.decimate = decimate;
   offline::BroadEvaluationHooks hooks;
-  hooks.progress = [](std::size_t trial, std::size_t trials, const std::string& name,
-                      const std::string& filter, const std::string& m) {
-    std::fprintf(stderr, "\r[%zu/%zu] %-40s %-18s %s   ", trial, trials, name.c_str(),
-                 filter.c_str(), m.c_str());
+  ProgressLine progress("");
+  hooks.progress = [&progress](std::size_t trial, std::size_t trials, const std::string& name,
+                               const std::string& filter, const std::string& m) {
+    char line[160];
+    std::snprintf(line, sizeof line, "[%zu/%zu] %-40s %-18s %s", trial, trials, name.c_str(),
+                  filter.c_str(), m.c_str());
+    progress.status(line);
   };
   hooks.interrupted = interrupted;
   const offline::BroadEvaluationResult res = offline::evaluate_broad(eval, hooks);
   if (!res.completed) return 1;
-  std::fprintf(stderr, "\r%100s\r", "");
+  progress.clear();
 
   auto deg = [](double r) { return units::rad_to_deg(r); };
   std::printf(
@@ -82,11 +86,12 @@ int run_eval_ring(const std::string& dir, const std::string& start, double warmu
   eval.warmup_s = warmup;
   eval.convert_dir = convert;
   offline::RingEvaluationHooks hooks;
-  hooks.progress = [](const std::string& what) { std::fprintf(stderr, "\r%-60s", what.c_str()); };
+  ProgressLine progress("");
+  hooks.progress = [&progress](const std::string& what) { progress.status(what); };
   hooks.interrupted = interrupted;
   const offline::RingEvaluationResult res = offline::evaluate_ring(eval, hooks);
   if (!res.completed) return 1;
-  std::fprintf(stderr, "\r%60s\r", "");
+  progress.clear();
   auto deg = [](double r) { return units::rad_to_deg(r); };
   std::printf(
       "RING joint-rotation error, degrees: RMS over t >= t0 of |angle of the forearm's rotation "

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/progress.hpp"
 #include "armtrack/core/output_file.hpp"
 #include "armtrack/fusion/orientation_filter.hpp"
 #include "armtrack/offline/orient_recording.hpp"
@@ -23,8 +24,9 @@ int run_orient(const std::string& input, const std::string& output, const std::s
   run.calibration = calibration;
   offline::OrientRecordingHooks hooks;
   hooks.message = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  hooks.progress = [&filter](int pct) { std::fprintf(stderr, "\r%s: %3d%%", filter.c_str(), pct); };
-  hooks.progress_end = [] { std::fprintf(stderr, "\n"); };
+  ProgressLine progress(filter);
+  hooks.progress = [&progress](int pct) { progress.percent(pct); };
+  hooks.progress_end = [&progress] { progress.percent(100); };
   hooks.interrupted = interrupted;
   const offline::OrientRecordingResult r = offline::orient_recording(run, hooks);
   if (!r.completed) return 1;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/progress.hpp"
 #include "armtrack/core/output_file.hpp"
 #include "armtrack/offline/sensor_report.hpp"
 
@@ -12,8 +13,9 @@ namespace {
 
 int run_report(const std::string& input, const std::string& output, double rate) {
   check_outputs({{"--output", output}}, {input});
-  offline::write_sensor_report({input, output, rate}, [](std::size_t d, std::size_t t) {
-    std::fprintf(stderr, "\rreport: allan %3zu%%%s", 100 * d / t, d == t ? "\n" : "");
+  ProgressLine progress("report: allan");
+  offline::write_sensor_report({input, output, rate}, [&progress](std::size_t d, std::size_t t) {
+    progress.fraction(d, t);
   });
   std::fprintf(stderr, "wrote %s\n", output.c_str());
   return 0;

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/progress.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/sim/scenario.hpp"
 #include "armtrack/simulate/run_scenario.hpp"
@@ -63,17 +64,14 @@ int run_simulate(const SimulateOptions& o) {
   run.cable_model = o.cable_model;
   run.wire = wire;
   run.output = o.output;
-  int last_percent = -1;
+  ProgressLine progress("simulate");
   simulate::ScenarioRunHooks hooks;
   hooks.interrupted = interrupted;
-  hooks.progress = [&last_percent](double duration, int percent) {
-    if (duration > 600 && percent / 10 != last_percent / 10) {
-      std::cerr << "simulate: " << percent << " %\r" << std::flush;
-      last_percent = percent;
-    }
+  hooks.progress = [&progress](double duration, int percent) {
+    if (duration > 600) progress.percent(percent);  // shorter runs take a few seconds
   };
   const simulate::ScenarioRunResult r = simulate::run_scenario(run, hooks);
-  if (r.duration_s > 600) std::cerr << "\n";
+  if (r.duration_s > 600) progress.percent(100);
   std::cerr << "simulate: " << o.scenario << ": " << r.rows << " samples (" << r.duration_s
             << " s at " << r.rate_hz << " Hz) written to " << run.output.string();
   if (r.incomplete) std::cerr << "; " << r.incomplete << " samples lost on the link";

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "armtrack/app/command.hpp"
+#include "armtrack/app/progress.hpp"
 #include "armtrack/app/store_options.hpp"
 #include "armtrack/core/error.hpp"
 #include "armtrack/core/output_file.hpp"
@@ -68,9 +69,10 @@ int run_train(const TrainOptions& o) {
   run.seed = o.seed;
   offline::RescoreHooks hooks;
   hooks.interrupted = interrupted;
-  hooks.progress = [](int percent) { std::fprintf(stderr, "\rtrain: %3d%%", percent); };
+  ProgressLine progress("train");
+  hooks.progress = [&progress](int percent) { progress.percent(percent); };
   const offline::RescoreResult r = offline::rescore(run, hooks);
-  std::fprintf(stderr, "\n");
+  progress.percent(100);
   offline::write_trials_csv(o.output, r.trials);
   int successes = 0;
   for (const auto& t : r.trials) successes += t.success ? 1 : 0;
