@@ -70,6 +70,8 @@ sim::ErrorSwitches g_switches;  // --off NAME: diagnostic ablation of one error 
 bool g_acc_drift_off = false;   // --off acc_drift: accelerometer bias instability and RRW zero
 bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: that part of the
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
+bool g_acc_offset_off = false;  // --off acc_offset: accelerometer power-on bias zero
+bool g_gyro_offset_off = false;  // --off gyro_offset: gyro power-on bias zero
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
 bool g_foreign_cable = false;   // --cable-model foreign: the cable through sim::ForeignCableModel
@@ -106,6 +108,8 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
   o.profile.enabled = g_switches;
   if (g_gyro_scale_off) o.profile.gyro.scale_factor_sigma.setZero();
   if (g_acc_scale_off) o.profile.acc.scale_factor_sigma.setZero();
+  if (g_acc_offset_off) o.profile.acc.power_on_bias_sigma.setZero();
+  if (g_gyro_offset_off) o.profile.gyro.power_on_bias_sigma.setZero();
   if (g_cross_axis_off) {
     o.profile.gyro.cross_axis_sigma_rad = 0;
     o.profile.acc.cross_axis_sigma_rad = 0;
@@ -479,10 +483,9 @@ bool set_off(const std::string& name) {
     const char* name;
     bool* flag;
   };
-  const Extra extras[] = {{"acc_drift", &g_acc_drift_off},
-                          {"gyro_scale", &g_gyro_scale_off},
-                          {"acc_scale", &g_acc_scale_off},
-                          {"cross_axis", &g_cross_axis_off}};
+  const Extra extras[] = {{"acc_drift", &g_acc_drift_off},   {"gyro_scale", &g_gyro_scale_off},
+                          {"acc_scale", &g_acc_scale_off},   {"cross_axis", &g_cross_axis_off},
+                          {"acc_offset", &g_acc_offset_off}, {"gyro_offset", &g_gyro_offset_off}};
   for (const Extra& e : extras) {
     if (name == e.name) {
       *e.flag = true;
@@ -695,10 +698,19 @@ FreeMotionScore score_free_motion(const SessionData& d) {
     if (!g_trace_calibration || c == nullptr || c->last_fit().fits == fits) continue;
     const arm::ElbowFitReport& r = c->last_fit();
     fits = r.fits;
-    std::printf("  fit %3zu t %5.1f s motion %5.1f s length %.2f %s axis σ %.3f heading σ %.3f "
-                "long σ %.3f\n",
-                r.fits, r.t, r.motion_s, r.length_ratio, r.plausible ? "ok " : "off", r.axis_sigma,
-                r.heading_sigma, r.long_sigma);
+    // The current axes against the truth (flexion: upper arm segment x; pronation: forearm z,
+    // in the sensor frames; sign-free), deg.
+    const auto axis_err = [](const Vec3& est, const Vec3& truth) {
+      return units::rad_to_deg(std::acos(std::min(1.0, std::abs(est.normalized().dot(truth)))));
+    };
+    const Vec3 j1_true = d.session->true_mounting(0).transpose() * Vec3::UnitX();
+    const Vec3 j2_true = d.session->true_mounting(1).transpose() * Vec3::UnitZ();
+    std::printf(
+        "  fit %3zu t %5.1f s motion %5.1f s length %.2f %s axis σ %.3f heading σ %.3f "
+        "long σ %.3f | j1 %.1f° j2 %.1f° off\n",
+        r.fits, r.t, r.motion_s, r.length_ratio, r.plausible ? "ok " : "off", r.axis_sigma,
+        r.heading_sigma, r.long_sigma, axis_err(c->axes().j1, j1_true),
+        axis_err(c->axes().j2, j2_true));
   }
   g_slips += tracker.slips();
   if (!tracker.calibration().done) {
@@ -706,6 +718,21 @@ FreeMotionScore score_free_motion(const SessionData& d) {
     return out;
   }
   out.t_calib = tracker.calibration().t_end;
+  if (g_verbose_fm) {  // the 6-D filters' gyro-bias error when the calibration is confident
+    const std::size_t kc =
+        std::min(n - 1, static_cast<std::size_t>(out.t_calib * d.config.rate_hz));
+    const Vec3 e0 =
+        units::rad_to_deg(1.0) * (tracker.calibration().upper_arm_gyro_bias - d.true_bias[kc][0]);
+    const Vec3 e1 =
+        units::rad_to_deg(1.0) * (tracker.calibration().forearm_gyro_bias - d.true_bias[kc][1]);
+    const Vec3 t0 = units::rad_to_deg(1.0) * d.true_bias[kc][0],
+               t1 = units::rad_to_deg(1.0) * d.true_bias[kc][1];
+    std::printf(
+        "  gyro bias at calibration: upper arm error %.3f %.3f %.3f (true %.2f %.2f %.2f), "
+        "forearm error %.3f %.3f %.3f (true %.2f %.2f %.2f) °/s\n",
+        e0.x(), e0.y(), e0.z(), t0.x(), t0.y(), t0.z(), e1.x(), e1.y(), e1.z(), t1.x(), t1.y(),
+        t1.z());
+  }
   double sxy = 0, sxx = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double t = d.session->sample_time(k);
