@@ -63,6 +63,13 @@ class ArmScriptBuilder {
     s_.keys_.push_back({now() + seconds, target});
   }
 
+  /// A move back to a fresh rest pose taking at least uni(lo, hi) s (drawn before the pose: the
+  /// order gcc evaluated `move(rest_pose(), uni(lo, hi))`'s arguments in).
+  void move_to_rest(double lo, double hi) {
+    const double seconds = uni(lo, hi);
+    move(rest_pose(), seconds);
+  }
+
   ArmJoints rest_pose() {
     ArmJoints r;
     r.q[ArmJoints::kPlane] = deg(-10, 10);
@@ -182,7 +189,7 @@ class ArmScriptBuilder {
     m.q[ArmJoints::kHookMm] = uni(0, 1) < 0.4 ? 0.0 : uni(10, 30);
     move(m, uni(1.1, 1.6));
     hold(uni(0.6, 1.2));
-    move(rest_pose(), uni(1.1, 1.6));
+    move_to_rest(1.1, 1.6);
   }
 
   void lateral_reach() {
@@ -197,7 +204,7 @@ class ArmScriptBuilder {
     hook_to(uni(30, 60), open_s);
     hold(uni(0.2, 0.6));
     hook_to(0.0, uni(0.4, 0.7));
-    move(rest_pose(), uni(1.3, 1.8));
+    move_to_rest(1.3, 1.8);
   }
 
   void pronation_supination() {
@@ -216,7 +223,7 @@ class ArmScriptBuilder {
       a.q[ArmJoints::kPronation] = -amp;
       move(a, uni(0.8, 1.2));
     }
-    move(rest_pose(), uni(0.9, 1.3));
+    move_to_rest(0.9, 1.3);
   }
 
   /// Elbow flexion to 60–140° and back, the forearm turning a little on the way.
@@ -226,7 +233,7 @@ class ArmScriptBuilder {
     f.q[ArmJoints::kPronation] = deg(-30, 30);
     move(f, uni(0.8, 1.4));
     hold(uni(0.1, 0.8));
-    move(rest_pose(), uni(0.8, 1.4));
+    move_to_rest(0.8, 1.4);
   }
 
   /// The forearm turned once to one side and back (a door handle, a key), elbow bent.
@@ -239,7 +246,7 @@ class ArmScriptBuilder {
     r.q[ArmJoints::kPronation] = sign * deg(40, 80);
     move(r, uni(0.6, 1.0));
     hold(uni(0.1, 0.5));
-    move(rest_pose(), uni(0.9, 1.3));
+    move_to_rest(0.9, 1.3);
   }
 
   /// One movement: 0 cup reach, 1 hand to mouth, 2 lateral reach, 3 pronation/supination,
