@@ -23,12 +23,13 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <ctime>
-#include <memory>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <limits>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -72,6 +73,9 @@ bool g_gyro_scale_off = false;  // --off gyro_scale / acc_scale / cross_axis: th
 bool g_acc_scale_off = false;   // scale-and-cross-axis errors zero
 bool g_acc_offset_off = false;  // --off acc_offset: accelerometer power-on bias zero
 bool g_gyro_offset_off = false;  // --off gyro_offset: gyro power-on bias zero
+bool g_torso_acc_offset_off = false;   // --off torso_acc_offset: the torso IMU's, subtracted
+bool g_torso_gyro_offset_off = false;  // --off torso_gyro_offset
+double g_cable_trace_mm = std::numeric_limits<double>::infinity();  // --cable-trace MM
 bool g_cross_axis_off = false;
 bool g_free_motion = false;     // --free-motion: `rehab-free-motion` sessions (no start protocol)
 bool g_foreign_cable = false;   // --cable-model foreign: the cable through sim::ForeignCableModel
@@ -186,8 +190,9 @@ SessionData generate(std::uint64_t seed, int blocks, bool errors) {
         x.acc[i] = errors ? sim::apply_device_output_stage(r.imu[2].acc[i], prof.acc) : r.imu[2].acc[i];
       }
       x.temp_c = r.imu[2].temp_c;
-      if (std::getenv("DIAG_TORSO_ACC")) x.acc -= sc.scenario->error_model(2).device().acc_bias;
-      if (std::getenv("DIAG_TORSO_GYR")) x.gyr -= sc.scenario->error_model(2).device().gyro_bias;
+      // --off torso_acc_offset / torso_gyro_offset: its power-on bias taken out (diagnosis).
+      if (g_torso_acc_offset_off) x.acc -= sc.scenario->error_model(2).device().acc_bias;
+      if (g_torso_gyro_offset_off) x.gyr -= sc.scenario->error_model(2).device().gyro_bias;
     }
     // The board digitises the magnet position on its 12-bit ADC; the PC converts back to mm.
     const double counts = std::round(sim::cable_counts_exact(r.cable_mm) + adc_noise(rng));
@@ -319,7 +324,7 @@ CableScore score_cable(const CableSession& c) {
   std::vector<double> est(c.reading.size());
   for (std::size_t k = 0; k < est.size(); ++k) {
     est[k] = hook.update(c.reading[k]);
-    if (std::getenv("CABLE_TRACE") && std::abs(est[k] - c.truth[k]) > std::atof(std::getenv("CABLE_TRACE")))
+    if (std::abs(est[k] - c.truth[k]) > g_cable_trace_mm)  // --cable-trace MM
       std::printf("  %8.2f s truth %6.2f est %6.2f reading %8.3f zero %8.3f %s noise %.3f steps %ld\n", k / c.rate_hz,
                   c.truth[k], est[k], c.reading[k], hook.zero_mm(), hook.closed() ? "closed" : "open", hook.noise_mm(), hook.steps());
   }
@@ -483,9 +488,14 @@ bool set_off(const std::string& name) {
     const char* name;
     bool* flag;
   };
-  const Extra extras[] = {{"acc_drift", &g_acc_drift_off},   {"gyro_scale", &g_gyro_scale_off},
-                          {"acc_scale", &g_acc_scale_off},   {"cross_axis", &g_cross_axis_off},
-                          {"acc_offset", &g_acc_offset_off}, {"gyro_offset", &g_gyro_offset_off}};
+  const Extra extras[] = {{"acc_drift", &g_acc_drift_off},
+                          {"gyro_scale", &g_gyro_scale_off},
+                          {"acc_scale", &g_acc_scale_off},
+                          {"cross_axis", &g_cross_axis_off},
+                          {"acc_offset", &g_acc_offset_off},
+                          {"gyro_offset", &g_gyro_offset_off},
+                          {"torso_acc_offset", &g_torso_acc_offset_off},
+                          {"torso_gyro_offset", &g_torso_gyro_offset_off}};
   for (const Extra& e : extras) {
     if (name == e.name) {
       *e.flag = true;
@@ -1016,17 +1026,23 @@ int accuracy(int argc, char** argv) {
       g_walking = true, ++i;
     else if (a == "--torso")
       g_torso = true;
+    else if (a == "--cable-trace" && i + 1 < argc)
+      g_cable_trace_mm = std::atof(argv[++i]);
     else if (a == "--off" && i + 1 < argc && set_off(argv[i + 1]))
       ++i;
     else if (a == "--set" && i + 1 < argc && set_param(argv[i + 1]))
       ++i;
     else {
-      std::fprintf(stderr,
-                   "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
-                   "[--verbose] [--trace] [--set param=value] [--free-motion [--trace-calibration]] "
-                   "[--cable-model cs109av|foreign] [--foreign-off adc|noise|spikes|drift|backlash|rest|slips|"
-                   "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value]] "
-                   "[--scenario rehab-walking [--torso]] [--slip DEG [--slip-upper-arm]]\n");
+      std::fprintf(
+          stderr,
+          "usage: bench_arm [--seeds N] [--first-seed S] [--blocks B] [--ideal] "
+          "[--verbose] [--trace] [--split] [--off SOURCE] [--set param=value] "
+          "[--free-motion [--trace-calibration]] "
+          "[--cable-model cs109av|foreign] [--foreign-off "
+          "adc|noise|spikes|drift|backlash|rest|slips|"
+          "stretch|bow] [--cable [--cable-pattern session|foreign] [--hook-set param=value] "
+          "[--cable-trace MM]] "
+          "[--scenario rehab-walking [--torso]] [--slip DEG [--slip-upper-arm]]\n");
       return 2;
     }
   }
