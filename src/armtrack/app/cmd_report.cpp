@@ -13,7 +13,7 @@ namespace {
 
 int run_report(const std::string& input, const std::string& output, double rate) {
   check_outputs({{"--output", output}}, {input});
-  ProgressLine progress("report: allan");
+  ProgressLine progress("report allan");
   offline::write_sensor_report({input, output, rate}, [&progress](std::size_t d, std::size_t t) {
     progress.fraction(d, t);
   });

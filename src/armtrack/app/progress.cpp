@@ -12,6 +12,7 @@ ProgressLine::ProgressLine(std::string prefix, bool bar)
 
 void ProgressLine::percent(int pct) {
   pct = std::clamp(pct, 0, 100);
+  if (pct == 100 && last_tenth_ == 10) return;  // the line is finished (commands end on 100 too)
   char text[96];
   if (bar_) {
     constexpr int kWidth = 40;

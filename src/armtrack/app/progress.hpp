@@ -12,7 +12,7 @@ class ProgressLine {
  public:
   /// `prefix` starts every line ("arm", "train"); `bar`: draw a 40-column bar before the percent.
   explicit ProgressLine(std::string prefix, bool bar = false);
-  /// Percent done, 0–100; 100 ends the line.
+  /// Percent done, 0–100; 100 ends the line (a second 100 prints nothing).
   void percent(int pct);
   void fraction(std::size_t done, std::size_t total);
   /// A status text in place of a percent (what is being done now).
