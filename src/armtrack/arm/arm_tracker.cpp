@@ -237,10 +237,9 @@ struct ArmTracker::Impl {
     // those that arrived during the replay at every one, as live samples are.
     const std::size_t every = std::max<std::size_t>(1, params.free_motion_elbow.replay_acc_every);
     while (catch_up_next < end) {
-      acc_every = catch_up_next < replay_end ? every : 1;
-      step(catch_up[catch_up_next++], false);
+      const std::size_t acc_every = catch_up_next < replay_end ? every : 1;
+      step(catch_up[catch_up_next++], false, acc_every);
     }
-    acc_every = 1;
     if (catch_up_next < catch_up.size()) return false;
     catch_up.clear();
     catch_up.shrink_to_fit();
@@ -291,7 +290,9 @@ struct ArmTracker::Impl {
   /// never reach the gyro-bias update as if they were rest), and so that its angular
   /// acceleration is a centred derivative. The reported orientation is the filter's, turned
   /// forward through the delayed samples by their (bias-corrected) gyro.
-  void step(const TwoImuSample& s, bool live) {
+  /// `acc_every`: the filter update this call makes uses the accelerometers only if the updates
+  /// made so far are a multiple of it.
+  void step(const TwoImuSample& s, bool live, std::size_t acc_every = 1) {
     if (watch_slip) keep_for_replay(s);
     ++stepped;
     bool quiet = true;
@@ -420,7 +421,6 @@ struct ArmTracker::Impl {
   std::vector<TwoImuSample> catch_up;  // its replay, then the samples that came during it
   std::size_t catch_up_next = 0;       // the next of them to feed
   std::size_t replay_end = 0;          // catch_up's samples before it: the replay's
-  std::size_t acc_every = 1;           // accelerometer corrections at every this-many-th sample fed
   int free_calibrations = 0;                // free->calibrations() already copied
   MovingTrunk trunk;  // torso IMU / shoulder acceleration (docs/arm.md, 'Moving trunk')
   StrapSlipMonitor slip;                    // the scripted start's strap-slip watch

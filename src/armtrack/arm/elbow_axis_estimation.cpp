@@ -109,8 +109,7 @@ struct Run {
   double lambda = 1e-3;
   int it = 0, tries = 0;
   bool started = false, done = false;
-  Normal jtj = Normal::Zero();
-  Normal info = Normal::Zero();
+  Normal jtj = Normal::Zero();  // JᵀJ at the last linearisation: also the estimate's information
   Vector jtr = Vector::Zero();
 
   /// Cost of `n` over `v` and its normal equations (JᵀJ, Jᵀr).
@@ -152,7 +151,6 @@ struct Run {
   void pass(const std::vector<Prepared>& v, double t_ref, const ElbowFitSigmas& sg) {
     if (!started) {
       c = sweep(m, v, t_ref, sg, jtj, jtr);
-      info = jtj;
       started = true;
       return;
     }
@@ -169,10 +167,9 @@ struct Run {
       c = cn;
       lambda = std::max(1e-6, lambda * 0.3);
       done = converged || ++it >= kIterations;
-      if (!done) {  // the information stays that of the last linearisation, as before
+      if (!done) {  // the information (jtj) stays that of the last linearisation, as before
         jtj = an;
         jtr = gn;
-        info = jtj;
         tries = 0;
       }
     } else {
@@ -194,7 +191,7 @@ ElbowAxesEstimate estimate_of(const Run& r, double t_ref, double n_res, double c
   // Covariance from the information, the residuals' σ scaled up if the fit is worse than
   // them, and consecutive samples counted as one per `correlated`.
   const double scale = std::max(1.0, out.cost) * std::max(1.0, correlated);
-  const Eigen::Matrix<double, kParams, kParams> cov = r.info.inverse() * scale;
+  const Eigen::Matrix<double, kParams, kParams> cov = r.jtj.inverse() * scale;
   if (cov.allFinite()) {
     const double s1 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.block<2, 2>(0, 0))
                           .eigenvalues()

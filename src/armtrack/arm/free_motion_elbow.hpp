@@ -57,10 +57,8 @@ class ElbowFreeMotionCalibrator {
   const Vec3& elbow_position() const { return elbow_position_; }
   /// The upper arm's long axis' 1σ about the flexion axis at the last fit, rad.
   double long_axis_sigma() const { return long_sigma_; }
-  /// Samples from where the two-segment filter starts to the present, and both sensors'
-  /// orientation (sensor → body) at the instant of the first one.
-  const std::vector<TwoImuSample>& replay() const { return replay_; }
-  /// Moves the replay out (replay() is empty after it).
+  /// The samples from where the two-segment filter starts to the present, moved out (empty
+  /// after it); replay_orientation(): both sensors' orientation (sensor → body) at the first.
   std::vector<TwoImuSample> take_replay();
   const std::array<Quat, 2>& replay_orientation() const { return replay_q_; }
 

@@ -6,42 +6,10 @@
 #include <algorithm>
 #include <array>
 
+#include "armtrack/arm/running_mean.hpp"
 #include "armtrack/arm/two_segment_ekf.hpp"
 
 namespace armtrack::arm {
-
-/// Mean over an exponential window of `n` samples (a = 1/n); starts at `initial`.
-class ExpMean {
- public:
-  explicit ExpMean(double samples = 1.0, double initial = 0.0)
-      : a_(1.0 / std::max(samples, 1.0)), v_(initial) {}
-  double add(double x) { return v_ += a_ * (x - v_); }
-  double value() const { return v_; }
-  void set(double v) { v_ = v; }
-
- private:
-  double a_, v_;
-};
-
-/// Counts consecutive samples over a limit; true once `hold` samples in a row were over it.
-class HeldExceedance {
- public:
-  explicit HeldExceedance(double hold_samples = 1.0) : hold_(hold_samples) {}
-  /// `index`: the caller's count of this sample (where the run began: run_start()).
-  bool update(bool over, long index = 0) {
-    if (over && count_ == 0) start_ = index;
-    count_ = over ? count_ + 1 : 0;
-    return static_cast<double>(count_) >= hold_;
-  }
-  void reset() { count_ = 0; }
-  /// True while a run over the limit is going on (not yet held long enough, or held).
-  bool counting() const { return count_ > 0; }
-  long run_start() const { return start_; }
-
- private:
-  double hold_;
-  long count_ = 0, start_ = 0;
-};
 
 struct StrapSlipParams {
   bool enabled = true;
@@ -86,9 +54,8 @@ class StrapSlipMonitor {
   /// Starts over (at the end of a calibration).
   void reset();
   int slips() const { return slips_; }
-  /// Samples fed so far (informative or not), and where the latest slip's run above the limit
-  /// began (an estimate of the slip's onset, late by the window's rise time).
-  long samples() const { return samples_; }
+  /// The latest slip's onset, in samples fed (informative or not): the fast mean's last
+  /// up-crossing at or before the slow window's run above the limit began.
   long onset() const { return onset_; }
   /// 0 at a detected slip, rising to 1 over the settle period that follows (1 before any slip).
   double settled() const {
@@ -96,9 +63,6 @@ class StrapSlipMonitor {
   }
   /// The highest window / limit seen while armed (a clean session's margin: below 1), −.
   double peak_ratio() const { return peak_; }
-  /// The window's mean accelerometer NIS of segment s and its running level.
-  double statistic(int s) const { return window_[static_cast<std::size_t>(s)].value(); }
-  double level(int s) const { return level_[static_cast<std::size_t>(s)].value(); }
 
  private:
   long onset(std::size_t s, long run_start) const;

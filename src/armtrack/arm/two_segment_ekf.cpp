@@ -224,7 +224,7 @@ void TwoSegmentEkf::update_hinge() {
   H.block<1, 3>(0, kM + 3) = u.transpose() * Sf * skew(Vec3::UnitZ());
   Eigen::Matrix<double, 1, 1> R;
   R(0) = p.hinge_sigma * p.hinge_sigma;
-  correct<1>(y, H, R, &innovation_.hinge);
+  correct<1>(y, H, R);
 }
 
 void TwoSegmentEkf::update_rest(const std::array<Vec3, 2>& gyr) {
@@ -257,13 +257,11 @@ void TwoSegmentEkf::correct(const Eigen::Matrix<double, M, 1>& y,
   // Gate gross outliers (a knock on the sensor, a slipped strap): scale R up instead of trusting.
   Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   const double nis = y.dot(llt.solve(y));
-  if (nis_per_3 != nullptr) {
-    if constexpr (M % 3 == 0) {
+  if constexpr (M % 3 == 0) {
+    if (nis_per_3 != nullptr) {
       for (int b = 0; b < M; b += 3)
         nis_per_3[b / 3] = y.template segment<3>(b).dot(
             S.template block<3, 3>(b, b).ldlt().solve(y.template segment<3>(b)));
-    } else {
-      *nis_per_3 = nis;
     }
   }
   const double gate = kGatePerDim * M + kGateOffset;

@@ -111,10 +111,9 @@ class TwoSegmentEkf {
   double common_residual_var() const { return common_residual_var_; }
   /// Normalised innovations of the latest update, before the outlier gate: per segment, the
   /// accelerometer's yᵀS⁻¹y (its own 3×3 block of S; χ² with 3 degrees of freedom when the model
-  /// holds), and the hinge constraint's y²/S (χ², 1 degree). What the strap-slip watch reads.
+  /// holds). What the strap-slip watch reads.
   struct Innovation {
     std::array<double, 2> acc{{0.0, 0.0}};
-    double hinge = 0.0;
   };
   const Innovation& innovation() const { return innovation_; }
   /// A strap slip of segment `s`'s sensor by an unknown rotation (σ `sigma` rad about each axis):

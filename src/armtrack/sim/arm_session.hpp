@@ -130,10 +130,8 @@ class ArmSession {
   RigidState sensor_state(int imu, double t) const;
   /// The trunk at time t (identity at the origin with trunk_motion off).
   TrunkState trunk(double t) const;
-  /// The torso IMU: true and nominal mounting (v_trunk = R · v_sensor), position in the trunk
-  /// frame relative to the shoulder centre, m.
+  /// The torso IMU's true mounting (v_trunk = R · v_sensor).
   const Eigen::Matrix3d& torso_mounting() const { return torso_mounting_; }
-  const Vec3& torso_position() const { return torso_pos_; }
   /// What arm.json records of this session: lengths, nominal mountings, sensor positions rounded
   /// to the centimetre (as a clinician would measure them), zero temperature coefficients (the
   /// scenario fills in its error profile's), hook transfer.
