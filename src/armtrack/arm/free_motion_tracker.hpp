@@ -15,7 +15,7 @@
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/hinge_angle_filter.hpp"
 #include "armtrack/arm/joint_axis_estimation.hpp"
-#include "armtrack/arm/strap_slip_monitor.hpp"
+#include "armtrack/arm/running_mean.hpp"
 #include "armtrack/core/rotation.hpp"
 
 namespace armtrack::fusion {

@@ -46,16 +46,14 @@ Vec3 rigid(const Vec3& w, const Vec3& a, const Vec3& r) {
   return a.cross(r) + w.cross(w.cross(r));
 }
 
-Quat yaw(double h) {
-  return Quat(Eigen::AngleAxisd(h, Vec3::UnitZ()));
-}
-
 }  // namespace
 
 MovingTrunk::MovingTrunk(const ArmConfig& config, std::size_t delay)
     : config_(config),
       delay_(std::max<std::size_t>(delay, kAlphaHalf)),
-      torso_rest_(RestDetectorParams{}, config.rate_hz) {
+      torso_rest_(RestDetectorParams{}, config.rate_hz),
+      residual_ms_(kResidualTau * config.rate_hz),
+      residual_var_(kResidualTau * config.rate_hz) {
   if (config.torso_imu) {
     // The trunk's accelerations (starting, stopping, turning) last seconds: a slower inclination
     // correction than an arm's, and no bias estimate from it in motion (its rests give one).
@@ -142,7 +140,7 @@ void MovingTrunk::start() {
 
 void MovingTrunk::before_update(TwoSegmentEkf& ekf, bool live, const Vec3& gyr_ua,
                                 const Vec3& alpha_ua, const Vec3& acc_ua) {
-  const double excess = std::max(0.0, residual_ms_ / 3.0 - kResidualExcess * residual_var_);
+  const double excess = residual_excess();
   torso_sigma_ = 0.0;
   shoulder_acc_.setZero();
   const std::size_t n = buf_.size();
@@ -168,11 +166,11 @@ void MovingTrunk::before_update(TwoSegmentEkf& ekf, bool live, const Vec3& gyr_u
   const Vec3 alpha_t = num / (den / config_.rate_hz);
   const double h = heading();
   // Sensor → trunk: the trunk is the body frame at start().
-  const Eigen::Matrix3d mount = (yaw(h) * q_cal()).toRotationMatrix();
+  const Eigen::Matrix3d mount = (quat_about_z(h) * q_cal()).toRotationMatrix();
   const Vec3 to_shoulder = mount.transpose() * (-config_.torso.sensor_position_m);
   const Vec3 f_shoulder = e.acc + rigid(e.gyr, alpha_t, to_shoulder);
   const Vec3 a_earth = e.q * f_shoulder - Vec3(0, 0, kG);  // torso filter's earth
-  const Vec3 a_body = yaw(h) * a_earth;
+  const Vec3 a_body = quat_about_z(h) * a_earth;
   // Its σ: the torso filter's tilt and the lever arm, and the heading's σ on the horizontal part.
   torso_sigma_ = std::hypot(kTorsoAccFloor, kTorsoAccRel * a_body.norm(),
                             a_body.head<2>().norm() * heading_sigma());
@@ -210,22 +208,24 @@ double MovingTrunk::heading_sigma() const {
 }
 
 void MovingTrunk::after_update(const TwoSegmentEkf& ekf) {
-  const double k = 1.0 / (kResidualTau * config_.rate_hz);
   // The two innovations' product, not their mean's square: a common acceleration shows in both,
   // one sensor's own error (a strap slip) in one only and averages out of the product.
-  residual_ms_ += k * (ekf.common_residual_product() - residual_ms_);
-  residual_var_ += k * (ekf.common_residual_var() - residual_var_);
+  residual_ms_.add(ekf.common_residual_product());
+  residual_var_.add(ekf.common_residual_var());
 }
 
 Quat MovingTrunk::trunk_to_body() const {
   if (!started_ || buf_.empty() || !buf_.back().valid) return Quat::Identity();
-  const Quat y = yaw(heading());
+  const Quat y = quat_about_z(heading());
   return (y * buf_.back().q * q_cal().conjugate() * y.conjugate()).normalized();
 }
 
+double MovingTrunk::residual_excess() const {
+  return std::max(0.0, residual_ms_.value() / 3.0 - kResidualExcess * residual_var_.value());
+}
+
 double MovingTrunk::disturbance_sigma() const {
-  const double excess = std::max(0.0, residual_ms_ / 3.0 - kResidualExcess * residual_var_);
-  return std::hypot(torso_sigma_, std::sqrt(excess));
+  return std::hypot(torso_sigma_, std::sqrt(residual_excess()));
 }
 
 }  // namespace armtrack::arm

@@ -12,6 +12,7 @@
 
 #include "armtrack/arm/arm_config.hpp"
 #include "armtrack/arm/rest_detector.hpp"
+#include "armtrack/arm/running_mean.hpp"
 #include "armtrack/arm/two_segment_ekf.hpp"
 #include "armtrack/core/sample.hpp"
 
@@ -84,7 +85,10 @@ class MovingTrunk {
   std::complex<double> heading_sum_{1.0, 0.0};
   double heading_energy_ = 0.0;  // Σ |high-passed torso acceleration|², (m/s²)² · samples
   Eigen::Vector2d mean_t_ = Eigen::Vector2d::Zero(), mean_a_ = Eigen::Vector2d::Zero();
-  double residual_ms_ = 0.0, residual_var_ = 0.0;
+  // Exponential means of the two accelerometers' common residual product and of its model σ².
+  ExpMean residual_ms_, residual_var_;
+  /// The common residual's mean square beyond what the model explains, (m/s²)² per axis.
+  double residual_excess() const;
   double torso_sigma_ = 0.0;
   Vec3 shoulder_acc_ = Vec3::Zero();
 };
