@@ -1,7 +1,7 @@
 // The flexion-pronation free-motion start's pieces: the elbow axes fit in slices of bounded work
 // (the same minima as at once, the true axes on a synthetic elbow), and the tracker on a
-// simulated `rehab-free-motion` session: deterministic, and the spread replay gives the same
-// filter as the replay at once.
+// simulated `rehab-free-motion` session: deterministic, the spread replay gives the same filter
+// as the replay at once, and known accelerometer scale errors are estimated.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,11 +69,12 @@ TEST(ElbowAxes, SlicedFitFindsTheAxesAndEqualsTheFitAtOnce) {
   std::size_t spent = 0;
   while (!fit.step(budget)) {
     ++slices;
-    // Each slice is bounded: the budget, or one pass (≤ 2 evaluations per sample) beyond it.
+    // Each slice is bounded: the budget, or one sweep (2 evaluations per sample) if larger.
     EXPECT_LE(fit.evaluations() - spent, std::max(budget, 2 * v.size()));
     spent = fit.evaluations();
     ASSERT_LT(slices, 100000);
   }
+  EXPECT_LE(fit.evaluations() - spent, std::max(budget, 2 * v.size()));  // the last slice too
   EXPECT_GT(slices, 10);  // it was spread
   ASSERT_EQ(fit.minima().size(), at_once.size());
   const ElbowAxesEstimate& best = fit.minima().front();
@@ -203,7 +204,7 @@ TEST(ElbowFreeMotion, EstimatesAccelerometerScaleFactorsAndKeepsTheMountings) {
   ASSERT_EQ(b.pose().calibration, CalibrationState::kTracking);
   // The forearm turns every axis through gravity: its scale factors are observable, within
   // 0.3 % of the truth. (The upper arm's hinge axis rarely points up or down: its estimate is
-  // weak and not checked here.)
+  // weak; only its bound is checked, below.)
   EXPECT_LT((a.acc_scale(1) - scale[1]).cwiseAbs().maxCoeff(), 0.003)
       << 100 * a.acc_scale(1).transpose() << " %";
   for (int seg = 0; seg < 2; ++seg) EXPECT_EQ(b.acc_scale(seg), Vec3::Zero()) << seg;
@@ -211,8 +212,18 @@ TEST(ElbowFreeMotion, EstimatesAccelerometerScaleFactorsAndKeepsTheMountings) {
   // estimate than without it.
   const double with = angle_deg(a.mounting(0), s.true_mounting[0]);
   const double without = angle_deg(b.mounting(0), s.true_mounting[0]);
-  EXPECT_LT(with, 1.0) << with << "° vs " << without << "°";
+  EXPECT_LT(with, 0.3) << with << "° vs " << without << "°";  // measured 0.11° vs 0.23°
   EXPECT_LT(with, 0.7 * without) << with << "° vs " << without << "°";
+  // The forearm's pronation axis (its mounting's z; the rotation about it is the unobservable
+  // zero of pronation) closer to the truth too (measured 0.13° vs 0.24°).
+  const auto z_deg = [&](const ArmTracker& t) {
+    const double c = std::abs(t.mounting(1).row(2).dot(s.true_mounting[1].row(2)));
+    return units::rad_to_deg(std::acos(std::min(1.0, c)));
+  };
+  EXPECT_LT(z_deg(a), 0.3) << z_deg(a) << "° vs " << z_deg(b) << "°";
+  EXPECT_LT(z_deg(a), z_deg(b)) << z_deg(a) << "° vs " << z_deg(b) << "°";
+  // The upper arm's weakly observed scales stay bounded (no divergence).
+  EXPECT_LT(a.acc_scale(0).cwiseAbs().maxCoeff(), 0.02) << 100 * a.acc_scale(0).transpose() << " %";
 }
 
 }  // namespace

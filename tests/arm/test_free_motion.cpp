@@ -99,11 +99,13 @@ TEST(HingeAngleFilter, NewAxesKeepTheRelativeOrientation) {
   // The same axes: nothing changes.
   f.set_axes(j1, j2);
   EXPECT_NEAR(f.angle(), 0.9, 1e-12);
-  // Axes 2° off each: the relative rotation moves by about that much (not by the shift of the
-  // angle's zero, the shortest rotation j2 → j1).
+  // Axes 2° off each: the relative rotation moves by less than that (the angle re-projected:
+  // 1.80° here), not by keeping θ (2.19°) nor by the shift of the angle's zero (3.0°).
   const Quat tilt = quat_from_rotvec(deg_to_rad(2.0) * Vec3(0.3, 0.5, 0.8).normalized());
   f.set_axes(tilt * j1, tilt.conjugate() * j2);
-  EXPECT_LT(rad_to_deg(rotation_angle(before.conjugate() * f.relative())), 4.5);
+  const double moved = rad_to_deg(rotation_angle(before.conjugate() * f.relative()));
+  EXPECT_LT(moved, 1.95);
+  EXPECT_GT(moved, 1.6);
   EXPECT_NEAR(f.angle_sigma(), 0.01, 1e-3);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -92,6 +93,9 @@ SlipRun run(std::uint64_t seed, int blocks, int segment, const Quat& slip, doubl
 double after_first_bin(const SlipRun& r, double* worst) {
   double sum = 0;
   *worst = 0;
+  // A run that never calibrated, or stopped at the first bin, has nothing to score: NaN fails
+  // every bound below.
+  if (r.hook_rms.size() < 2) return std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 1; i < r.hook_rms.size(); ++i) {
     sum += r.hook_rms[i] * r.hook_rms[i];
     *worst = std::max(*worst, r.hook_rms[i]);
@@ -134,6 +138,8 @@ TEST(StrapSlip, UpperArmSensorSlipIsDetectedAndTheHookTipRecovers) {
 TEST(StrapSlip, CleanSessionsRaiseNoAlarm) {
   for (std::uint64_t seed = 101; seed <= 104; ++seed) {
     const SlipRun r = run(seed, 4, 0, Quat::Identity(), -1);
+    ASSERT_GT(r.t_calibrated, 0) << "seed " << seed;  // a tracker that never calibrates: no alarm
+    ASSERT_GE(r.hook_rms.size(), 2u) << "seed " << seed;
     EXPECT_EQ(r.slips, 0) << "seed " << seed;
     EXPECT_DOUBLE_EQ(r.min_confidence, 1.0) << "seed " << seed;
     // The margin: the statistic stays well under its limit.
@@ -144,6 +150,7 @@ TEST(StrapSlip, CleanSessionsRaiseNoAlarm) {
 TEST(StrapSlip, KnocksOnASensorAreNotASlip) {
   for (int segment : {TwoSegmentEkf::kUpperArm, TwoSegmentEkf::kForearm}) {
     const SlipRun r = run(1, 2, segment, Quat::Identity(), -1, {}, 7.0);
+    ASSERT_GT(r.t_calibrated, 0) << "segment " << segment;
     EXPECT_EQ(r.slips, 0) << "segment " << segment;
     double worst = 0;
     EXPECT_LT(after_first_bin(r, &worst), 0.015) << "segment " << segment;

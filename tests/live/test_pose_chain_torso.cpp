@@ -41,8 +41,10 @@ TEST(PoseChainTorso, ATorsoImuArmJsonDescribesJoinsTheGroup) {
 }
 
 TEST(PoseChainTorso, ATorsoImuArmJsonDoesNotDescribeIsIgnored) {
+  // The torso's samples never come: the arm's two complete every counter (grouped with the
+  // torso, none would).
   PoseChain chain(arm_config(false), {"upper_arm", "forearm", "torso"});
-  EXPECT_EQ(frames(chain, 3, 40), 40);
+  EXPECT_EQ(frames(chain, 2, 40), 40);
   // A two-IMU board with a torso arm.json: tracked without it.
   PoseChain two(arm_config(true), {"upper_arm", "forearm"});
   EXPECT_EQ(frames(two, 2, 40), 40);

@@ -207,13 +207,16 @@ TEST(RingEval, SkipStartsLaterInTheTrialAndTheTruthFollows) {
   RingEvaluation eval = synthetic_evaluation(tmp);
   eval.warmup_s = 5.0;
   const RingEvaluationResult whole = evaluate_ring(eval);
+  ASSERT_TRUE(whole.completed);
   eval.skip_s = 8.0;
   const RingEvaluationResult later = evaluate_ring(eval);
   ASSERT_TRUE(later.completed);
   ASSERT_EQ(later.scores.size(), whole.scores.size());
+  std::size_t scored = 0;
   for (std::size_t i = 0; i < later.scores.size(); ++i) {
     const RingScore& s = later.scores[i];
     if (s.method != "armtrack-6d") continue;
+    ++scored;
     // Error-free sensors: aligned with the shifted truth the filters score near zero (against
     // the unshifted truth the motion itself would be the error); seg4-seg5's hinge is the
     // vertical, about which each filter keeps its own heading: left out. The clock offset is
@@ -222,6 +225,7 @@ TEST(RingEval, SkipStartsLaterInTheTrialAndTheTruthFollows) {
     if (s.pair == "seg4-seg5") continue;
     EXPECT_LT(units::rad_to_deg(s.joint_rotation_rms), 3.0) << s.pair << " " << s.attachment;
   }
+  EXPECT_GT(scored, 0u);  // the loop checked something
   eval.skip_s = 30.0;
   EXPECT_THROW(evaluate_ring(eval), InputError);
   eval.skip_s = -1.0;
