@@ -1046,12 +1046,24 @@ int accuracy(int argc, char** argv) {
       return 2;
     }
   }
-  if (cable_only) return cable_accuracy(seeds, first, blocks, foreign_pattern, verbose);
-  if (g_free_motion) return free_motion_accuracy(seeds, first, blocks, errors, verbose);
+  // One mode a run: an option of another mode would be silently ignored.
+  if (static_cast<int>(cable_only) + static_cast<int>(g_free_motion) + static_cast<int>(g_walking) >
+      1) {
+    std::fprintf(
+        stderr,
+        "bench_arm: --cable, --free-motion and --scenario rehab-walking exclude each other\n");
+    return 2;
+  }
   if (g_torso && !g_walking) {
     std::fprintf(stderr, "bench_arm: --torso needs --scenario rehab-walking\n");
     return 2;
   }
+  if (g_trace_calibration && !g_free_motion) {
+    std::fprintf(stderr, "bench_arm: --trace-calibration needs --free-motion\n");
+    return 2;
+  }
+  if (cable_only) return cable_accuracy(seeds, first, blocks, foreign_pattern, verbose);
+  if (g_free_motion) return free_motion_accuracy(seeds, first, blocks, errors, verbose);
   g_trace_trunk = trace;
   if (g_walking) return trunk_accuracy(seeds, first, blocks, errors, verbose);
   std::vector<BlockScore> all;
@@ -1186,8 +1198,7 @@ BENCHMARK(BM_ArmTrackerUpdate);
 /// One recorded session per start path, fed to ArmTracker::update in BM_ArmTrackerPath.
 struct PathFeed {
   arm::ArmConfig config;
-  std::vector<ImuSample> ua, fa, torso;  // torso: with --torso only
-  Vec3 torso_acc_bias = Vec3::Zero();     // its accelerometer's power-on bias (diagnosis)
+  std::vector<ImuSample> ua, fa;
   std::vector<double> cable;
 };
 
